@@ -1,0 +1,52 @@
+"""Particle fields interpolated to a regular grid (the numba sums live in ``sph.interpolate``).
+
+Methods, chosen per variable:
+
+- ``"shepard"``: f(x_g) = sum_j V_j f_j W_j / sum_j V_j W_j (velocity, bed, tracers);
+- ``"summation"``: the SPH depth itself, d(x_g) = sum_j m_j W_j / rho_w, which conserves
+  the water volume on the grid and tapers smoothly at a front (depth by default).
+
+Grid points that no particle's kernel reaches are dry: every field is NaN there.
+"""
+import numpy as np
+
+from ..sph.interpolate import scatter_sums
+
+DEFAULT_METHODS = {"h": "summation"}
+
+
+def grid_axis(x_min, x_max, dxg):
+    """Grid points x_min, x_min + dxg, ..., x_max (inclusive where it divides)."""
+    n = int(np.floor((x_max - x_min) / dxg + 1e-9)) + 1
+    return x_min + np.arange(n) * dxg
+
+
+def interpolate_1d(xg, x, m, rho, h, rho_w, fields, methods=None):
+    """Interpolate particle ``fields`` (dict name -> array over the particles) to ``xg``.
+
+    ``x, m, rho, h`` cover every particle that should contribute (ghosts included).
+    The depth ``h`` is always returned. Returns dict name -> grid array.
+    """
+    methods = {**DEFAULT_METHODS, **(methods or {})}
+    names = list(fields)
+    stack = np.ascontiguousarray(np.array([np.asarray(fields[k], float) for k in names]).reshape(len(names), -1))
+    ng = xg.size
+    sum_vw = np.zeros(ng)
+    sum_mw = np.zeros(ng)
+    sum_vwf = np.zeros((len(names), ng))
+    dxg = float(xg[1] - xg[0]) if ng > 1 else 1.0
+    scatter_sums(x.size, np.ascontiguousarray(x), np.ascontiguousarray(m),
+                 np.ascontiguousarray(rho), np.ascontiguousarray(h), stack,
+                 float(xg[0]), dxg, ng, sum_vw, sum_mw, sum_vwf)
+    dry = sum_vw <= 0.0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = {}
+        shepard_depth = sum_mw / sum_vw / rho_w
+        depth = sum_mw / rho_w if methods.get("h") == "summation" else shepard_depth
+        out["h"] = np.where(dry, np.nan, depth)
+        for k, name in enumerate(names):
+            if name == "h":
+                continue
+            val = sum_vwf[k] / sum_vw
+            out[name] = np.where(dry, np.nan, val)
+    return out
