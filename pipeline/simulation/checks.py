@@ -1,0 +1,31 @@
+"""Cheap per-step health checks (numba): the first particle with a bad state, or -1."""
+import math
+
+from numba import njit
+
+
+@njit(cache=True, nogil=True)
+def first_bad_particle(n, x, v, rho):
+    """Index of the first fluid particle with a non-finite position, velocity or density,
+    or a non-positive density; -1 when all are healthy. Returns (index, code)."""
+    for i in range(n):
+        if not (math.isfinite(x[i]) and math.isfinite(v[i])):
+            return i, 1
+        if not math.isfinite(rho[i]):
+            return i, 2
+        if rho[i] <= 0.0:
+            return i, 3
+    return -1, 0
+
+
+@njit(cache=True, nogil=True)
+def first_bad_concentration(n, c):
+    """Index of the first non-finite concentration, or -1."""
+    for i in range(n):
+        if not math.isfinite(c[i]):
+            return i
+    return -1
+
+
+CAUSES = {1: "non-finite position or velocity", 2: "non-finite density (depth)",
+          3: "non-positive depth"}

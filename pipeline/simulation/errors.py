@@ -1,0 +1,16 @@
+"""Errors a run raises when it goes unstable."""
+
+
+class SimulationError(RuntimeError):
+    """A run that went unstable: says where (step, time, particle) and why."""
+
+    def __init__(self, cause, step, time, particle=None, partial=None):
+        where = f"step {step}, t = {time:.6g} s"
+        if particle is not None:
+            where += f", particle {particle}"
+        super().__init__(f"simulation stopped at {where}: {cause}")
+        self.cause = cause
+        self.step = step
+        self.time = time
+        self.particle = particle
+        self.partial = partial  # the RunResult of what was recorded before the failure

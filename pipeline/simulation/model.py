@@ -1,0 +1,280 @@
+"""The model of one scene: its particles (structure of arrays) and the terms it needs.
+
+``build_model(scene)`` reads the scene once and decides which physical terms the run
+evaluates ("model only what a scene requires"):
+
+- no tracer -> no transport; ``Du = 0`` -> concentrations carried unchanged, no diffusion sum;
+- a flat bed -> no bottom particles and no bed-slope term;
+- ``n = 0`` everywhere -> no friction term.
+
+``Model.terms`` lists what was chosen; every output file records it. The kernels are
+called through this module's globals (``bed_at_particles`` etc.), one call per term.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..scenario.fields import evaluate, initial_tracer, initial_water
+from ..sph.bed import bed_at_particles
+from ..sph.density import summation_density
+from ..sph.friction import kick, kick_with_friction
+from ..sph.momentum import internal_acceleration
+from ..sph.neighbours import allocate_cells, build_cells
+from ..sph.transport import diffusion_rate
+from ..sph.walls import make_ghosts, reflect_through_walls, sync_ghost_field, sync_ghosts
+
+TERM_DENSITY = "density_summation_variable_h"
+TERM_PRESSURE = "pressure_variational"
+TERM_VISCOSITY = "artificial_viscosity"
+TERM_BED = "bed_slope_bottom_particles"
+TERM_FRICTION = "manning_friction_semi_implicit"
+TERM_ADVECTION = "tracer_advection"
+TERM_DIFFUSION = "tracer_diffusion"
+TERM_WALLS = "wall_mirror_particles"
+
+
+@dataclass
+class Particles:
+    """Structure-of-arrays particle state; fluid in ``0..n-1``, ghosts in ``n..n+ng-1``."""
+
+    n: int
+    x: np.ndarray
+    v: np.ndarray
+    m: np.ndarray
+    rho: np.ndarray
+    h: np.ndarray
+    beta: np.ndarray
+    h0: np.ndarray
+    rho0: np.ndarray
+    h_cap: np.ndarray
+    reach: np.ndarray
+    capped: np.ndarray
+    acc: np.ndarray
+    b: np.ndarray
+    dbdx: np.ndarray
+    nman: np.ndarray
+    src: np.ndarray
+    conc: np.ndarray   # (ntracer, capacity)
+    dcdt: np.ndarray   # (ntracer, capacity)
+    ids: np.ndarray
+    ng: int = 0
+
+    @property
+    def depth(self):
+        """Water depth of the fluid particles (a view would need rho_w: see Model.depth)."""
+        raise AttributeError("use Model.depth()")
+
+
+@dataclass
+class Model:
+    """Particles plus the static description of the terms a scene needs."""
+
+    scene: object
+    p: Particles
+    g: float
+    rho_w: float
+    dx0: float
+    eta_visc: float
+    tracer_names: list
+    tracer_du: np.ndarray
+    use_viscosity: bool
+    use_bed: bool
+    use_friction: bool
+    friction_n_const: float
+    bottom: dict
+    wall_x: np.ndarray
+    wall_normal: np.ndarray
+    cells: tuple
+    x_lo: float
+    cw: float
+    newton_tol: float
+    newton_max_iter: int = 50
+    terms: list = field(default_factory=list)
+    newton_iterations: int = 0
+    wall_reflections: int = 0
+
+    # ---- derived quantities -------------------------------------------------
+    def depth(self):
+        """Water depth d = rho / rho_w of the fluid particles."""
+        return self.p.rho[: self.p.n] / self.rho_w
+
+    def solute_mass(self):
+        """Solute mass of each tracer, sum_i m_i C_i / rho_w (kg per metre of width in 1D)."""
+        n = self.p.n
+        return (self.p.conc[:, :n] * self.p.m[:n]).sum(axis=1) / self.rho_w
+
+    @property
+    def h_max(self):
+        return float(self.p.h[: self.p.n + self.p.ng].max())
+
+    # ---- the state at new positions -----------------------------------------
+    def update(self):
+        """Density, h, beta, bed values and all rates at the current positions."""
+        p = self.p
+        n = p.n
+        if self.wall_x.size:
+            self.wall_reflections += reflect_through_walls(n, p.x, p.v, self.wall_x, self.wall_normal)
+            ng = make_ghosts(n, p.x, p.v, p.m, p.reach, self.wall_x, self.wall_normal, p.src)
+            if ng < 0:
+                raise RuntimeError("ghost particle storage exhausted")
+            p.ng = ng
+        n_all = n + p.ng
+        cell_of, cell_start, cell_count, order = self.cells
+        build_cells(p.x, n_all, self.x_lo, self.cw, cell_of, cell_start, cell_count, order)
+        it = summation_density(n, p.x, p.m, p.rho, p.h, p.beta, p.h0, p.rho0, p.h_cap, p.capped,
+                               cell_of, cell_start, cell_count, order, self.cw,
+                               self.newton_tol, self.newton_max_iter)
+        self.newton_iterations = max(self.newton_iterations, it)
+        sync_ghosts(n, p.ng, p.src, p.rho, p.h, p.beta)
+        h_max = self.h_max
+        internal_acceleration(n, p.x, p.v, p.m, p.rho, p.h, p.beta, self.g, self.rho_w,
+                              self.eta_visc, self.use_viscosity, cell_of, cell_start,
+                              cell_count, order, self.cw, h_max, p.acc)
+        if self.use_bed:
+            bt = self.bottom
+            bed_at_particles(n, p.x, bt["x0"], bt["dx"], bt["h"], bt["b"], bt["n"],
+                             p.b, p.dbdx, p.nman)
+            p.acc[:n] -= self.g * p.dbdx[:n]
+        for k in range(len(self.tracer_names)):
+            if self.tracer_du[k] > 0.0:
+                sync_ghost_field(n, p.ng, p.src, p.conc[k])
+                diffusion_rate(n, p.x, p.m, p.rho, p.h, p.conc[k], self.tracer_du[k],
+                               cell_of, cell_start, cell_count, order, self.cw, h_max,
+                               p.dcdt[k])
+
+    def half_kick(self, dt):
+        """v += dt/2 a (with implicit friction where the scene has any); C += dt/2 DC/Dt."""
+        p = self.p
+        n = p.n
+        if self.use_friction:
+            kick_with_friction(n, p.v, p.acc, 0.5 * dt, self.g, p.nman, p.rho / self.rho_w)
+        else:
+            kick(n, p.v, p.acc, 0.5 * dt)
+        for k in range(len(self.tracer_names)):
+            if self.tracer_du[k] > 0.0:
+                p.conc[k, :n] += 0.5 * dt * p.dcdt[k, :n]
+
+    def drift(self, dt):
+        """x += dt v."""
+        n = self.p.n
+        self.p.x[:n] += dt * self.p.v[:n]
+
+    def stable_dt(self, cfl):
+        """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du]."""
+        p = self.p
+        n = p.n
+        h = p.h[:n]
+        c = np.sqrt(self.g * p.rho[:n] / self.rho_w)
+        dt = float(np.min(cfl * h / (c + np.abs(p.v[:n]))))
+        du = float(self.tracer_du.max()) if self.tracer_du.size else 0.0
+        if du > 0.0:
+            dt = min(dt, float(0.125 * np.min(h) ** 2 / du))
+        return dt
+
+
+def _is_constant(values):
+    return bool(np.all(values == values.flat[0]))
+
+
+def build_model(scene):
+    """Place particles, evaluate bed and roughness, choose the terms, allocate storage."""
+    num = scene.numerics
+    phys = scene.physics
+    x_min, x_max = (float(v) for v in scene.domain.x)
+    dx = float(num.dx)
+    g = float(phys.g)
+    rho_w = float(phys.rho_w)
+
+    # Fluid particles at the centres of a lattice of spacing dx; only where there is water.
+    nlat = int(round((x_max - x_min) / dx))
+    xl = x_min + (np.arange(nlat) + 0.5) * dx
+    depth, vel, wet = initial_water(scene, xl)
+    wet = wet & (depth > 0.0)
+    xf = xl[wet]
+    d0 = depth[wet]
+    n = xf.size
+    if n == 0:
+        raise ValueError(f"scene {scene.name!r} has no water")
+
+    # Bed and roughness: bottom particles only where they vary.
+    dx_b = float(scene.bed.dx_b) if scene.bed.dx_b else dx
+    h_b = num.h_factor * dx_b
+    margin = 2.0 * h_b + 2 * dx_b
+    nb = int(np.ceil((x_max - x_min + 2 * margin) / dx_b)) + 1
+    xb = x_min - margin + np.arange(nb) * dx_b
+    b_bp = np.asarray(evaluate(scene.bed.elevation, xb), float) * np.ones(nb)
+    n_bp = np.asarray(evaluate(scene.bed.manning_n, xb), float) * np.ones(nb)
+    use_bed = not _is_constant(b_bp)
+    n_const = float(n_bp[0]) if _is_constant(n_bp) else None
+    use_friction = not (n_const is not None and n_const == 0.0)
+
+    names = list(scene.tracer.keys())
+    du = np.array([float(scene.tracer[k].Du) for k in names], float)
+
+    walls = []
+    if scene.domain.left == "wall":
+        walls.append((x_min, 1.0))
+    if scene.domain.right == "wall":
+        walls.append((x_max, -1.0))
+    wall_x = np.array([w[0] for w in walls], float)
+    wall_normal = np.array([w[1] for w in walls], float)
+
+    h0 = num.h_factor * dx
+    cap = n * (1 + len(walls)) + 8
+    z = lambda: np.zeros(cap)  # noqa: E731
+    p = Particles(
+        n=n, x=z(), v=z(), m=z(), rho=z(), h=z(), beta=np.ones(cap), h0=z(), rho0=z(),
+        h_cap=z(), reach=z(), capped=np.zeros(cap, np.bool_), acc=z(), b=z(), dbdx=z(),
+        nman=z(), src=np.zeros(cap, np.int64), conc=np.zeros((len(names), cap)),
+        dcdt=np.zeros((len(names), cap)), ids=np.arange(n, dtype=np.int64),
+    )
+    p.x[:n] = xf
+    p.v[:n] = vel[wet]
+    p.m[:n] = rho_w * d0 * dx
+    p.rho[:n] = rho_w * d0
+    p.rho0[:n] = rho_w * d0
+    p.h0[:n] = h0
+    p.h[:n] = h0
+    p.h_cap[:n] = num.h_max_factor * h0
+    p.reach[:n] = 2.0 * p.h_cap[:n]
+    for k, name in enumerate(names):
+        p.conc[k, :n] = initial_tracer(scene, name, xf)
+    if n_const is not None:
+        p.nman[:] = n_const
+    if not use_bed:
+        p.b[:] = b_bp[0]
+
+    terms = [TERM_DENSITY, TERM_PRESSURE]
+    if num.artificial_viscosity:
+        terms.append(TERM_VISCOSITY)
+    if use_bed:
+        terms.append(TERM_BED)
+    if use_friction:
+        terms.append(TERM_FRICTION)
+    if names:
+        terms.append(TERM_ADVECTION)
+    for k, name in enumerate(names):
+        if du[k] > 0.0:
+            terms.append(f"{TERM_DIFFUSION}:{name}")
+    if walls:
+        terms.append(TERM_WALLS)
+
+    cw = 2.0 * h0
+    x_lo = x_min - 2.0 * float(p.h_cap[:n].max()) - cw
+    x_hi = x_max + 2.0 * float(p.h_cap[:n].max()) + cw
+    ncell = int(np.ceil((x_hi - x_lo) / cw)) + 1
+    model = Model(
+        scene=scene, p=p, g=g, rho_w=rho_w, dx0=dx, eta_visc=0.01 * dx, tracer_names=names,
+        tracer_du=du, use_viscosity=bool(num.artificial_viscosity), use_bed=use_bed,
+        use_friction=use_friction, friction_n_const=n_const if n_const is not None else np.nan,
+        bottom=dict(x0=float(xb[0]), dx=dx_b, h=h_b, b=b_bp, n=n_bp), wall_x=wall_x,
+        wall_normal=wall_normal, cells=allocate_cells(cap, ncell), x_lo=x_lo, cw=cw,
+        newton_tol=float(num.newton_tol), terms=terms,
+    )
+    if use_bed:
+        # Lake at rest as the bed is seen by the particles: where a region gives the free
+        # surface, set the depth from the bed the solver interpolates, not the formula's.
+        bed_at_particles(n, p.x, model.bottom["x0"], dx_b, h_b, b_bp, n_bp, p.b, p.dbdx, p.nman)
+        if n_const is not None:
+            p.nman[:] = n_const
+    return model

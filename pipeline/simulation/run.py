@@ -1,0 +1,213 @@
+"""The step loop: kick-drift-kick leap-frog with the CFL and diffusion limits (paper eqs.
+29-34, MODEL.md section 6), output at the scene's times, health checks every step.
+
+    v^(n+1/2) = v^n + dt/2 a^n ;  C^(n+1/2) = C^n + dt/2 (DC/Dt)^n
+    x^(n+1)   = x^n + dt v^(n+1/2)
+    (density, h, beta, rates at x^(n+1))
+    v^(n+1)   = v^(n+1/2) + dt/2 a^(n+1) ;  C likewise
+"""
+import math
+import sys
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..output.grid import grid_axis, interpolate_1d
+from .checks import CAUSES, first_bad_concentration, first_bad_particle
+from .errors import SimulationError
+from .model import build_model
+
+
+@dataclass
+class RunResult:
+    """What a run produced: particle and grid records at the output times, diagnostics."""
+
+    scene: object
+    terms: list
+    times: list = field(default_factory=list)
+    ids: np.ndarray = None
+    particles: dict = field(default_factory=dict)   # name -> list of arrays (one per time)
+    grid_x: np.ndarray = None
+    grid: dict = field(default_factory=dict)        # name -> list of arrays (one per time)
+    diagnostics: dict = field(default_factory=dict)
+    status: str = "running"
+
+    def particle_array(self, name):
+        """(n_particles, n_times) array of a particle field."""
+        return np.stack(self.particles[name], axis=1)
+
+    def grid_array(self, name):
+        """(n_times, n_x) array of a grid field."""
+        return np.stack(self.grid[name], axis=0)
+
+
+class Simulation:
+    """A scene's model, stepped to its end time, recording at its output times."""
+
+    def __init__(self, scene, progress=None):
+        self.scene = scene
+        self.model = build_model(scene)
+        self.cfl = float(scene.numerics.cfl)
+        self.dt_initial = scene.numerics.dt_initial
+        self.max_steps = int(scene.numerics.max_steps)
+        t_end = float(scene.t_end)
+        self.schedule = sorted({0.0, *[float(t) for t in scene.output.times if t <= t_end], t_end})
+        x_min, x_max = (float(v) for v in scene.domain.x)
+        self.grid_x = grid_axis(x_min, x_max, float(scene.output.grid_dx))
+        self.progress = sys.stderr.isatty() if progress is None else progress
+        self.step = 0
+        self.time = 0.0
+        self.result = RunResult(scene=scene, terms=list(self.model.terms),
+                                ids=self.model.p.ids.copy(), grid_x=self.grid_x)
+        self._mass0 = None
+
+    # ---- records ---------------------------------------------------------------
+    def _record(self):
+        m = self.model
+        p = m.p
+        n, ng = p.n, p.ng
+        res = self.result
+        res.times.append(self.time)
+        depth = p.rho[:n] / m.rho_w
+        rec = {"x": p.x[:n].copy(), "u": p.v[:n].copy(), "h": depth.copy(), "b": p.b[:n].copy(),
+               "eta": depth + p.b[:n], "sml": p.h[:n].copy(), "mass": p.m[:n].copy()}
+        for k, name in enumerate(m.tracer_names):
+            rec[name] = p.conc[k, :n].copy()
+        for k, val in rec.items():
+            res.particles.setdefault(k, []).append(val)
+        # Grid: ghosts contribute with their mirrored values.
+        src = np.concatenate([np.arange(n), p.src[n:n + ng]])
+        sign = np.concatenate([np.ones(n), -np.ones(ng)])
+        fields = {"u": p.v[:n][src] * sign, "b": p.b[:n][src]}
+        for k, name in enumerate(m.tracer_names):
+            fields[name] = p.conc[k, :n][src]
+        na = n + ng
+        grid = interpolate_1d(self.grid_x, p.x[:na], p.m[:na], p.rho[:na], p.h[:na], m.rho_w, fields)
+        grid["eta"] = grid["h"] + grid["b"]
+        for k, val in grid.items():
+            res.grid.setdefault(k, []).append(val)
+        d = res.diagnostics
+        mass = m.solute_mass()
+        if self._mass0 is None:
+            self._mass0 = mass.copy()
+        d.setdefault("solute_mass", []).append(mass.tolist())
+        d.setdefault("water_volume", []).append(float(p.m[:n].sum() / m.rho_w))
+        d.setdefault("c_min", []).append([float(p.conc[k, :n].min()) for k in range(len(m.tracer_names))])
+        d.setdefault("c_max", []).append([float(p.conc[k, :n].max()) for k in range(len(m.tracer_names))])
+        d.setdefault("h_capped", []).append(int(p.capped[:n].sum()))
+
+    # ---- the loop ----------------------------------------------------------------
+    def _check(self):
+        m = self.model
+        p = m.p
+        i, code = first_bad_particle(p.n, p.x, p.v, p.rho)
+        if i >= 0:
+            raise SimulationError(CAUSES[code], self.step, self.time, int(p.ids[i]), self.result)
+        for k, name in enumerate(m.tracer_names):
+            j = first_bad_concentration(p.n, p.conc[k])
+            if j >= 0:
+                raise SimulationError(f"non-finite concentration {name}", self.step, self.time,
+                                      int(p.ids[j]), self.result)
+
+    def advance(self, dt):
+        """One kick-drift-kick step of length ``dt``."""
+        m = self.model
+        m.half_kick(dt)
+        m.drift(dt)
+        m.update()
+        m.half_kick(dt)
+        self.time += dt
+        self.step += 1
+
+    def relax(self, duration):
+        """Dynamic relaxation before t = 0 with kinetic damping (Cundall): the particles
+        move under the initial forces and all velocities are reset to zero whenever the
+        kinetic energy passes a peak, so they settle into the discrete equilibrium of the
+        initial state (a lake at rest over an uneven bed). Returns the steps used."""
+        m = self.model
+        n = m.p.n
+        v0 = m.p.v[:n].copy()
+        m.p.v[:n] = 0.0
+        m.update()
+        t = 0.0
+        steps = 0
+        ke_prev = 0.0
+        while t < duration:
+            dt = m.stable_dt(self.cfl)
+            m.half_kick(dt)
+            m.drift(dt)
+            m.update()
+            m.half_kick(dt)
+            ke = float(np.dot(m.p.m[:n], m.p.v[:n] ** 2))
+            if ke < ke_prev:
+                m.p.v[:n] = 0.0
+                ke = 0.0
+            ke_prev = ke
+            t += dt
+            steps += 1
+        m.p.v[:n] = v0
+        return steps
+
+    def run(self):
+        """Step to the end time; return the RunResult (status 'completed')."""
+        m = self.model
+        wall0 = _time.perf_counter()
+        relax_time = float(getattr(self.scene.numerics, "relax_time", 0.0) or 0.0)
+        if relax_time > 0.0:
+            self.result.diagnostics["relax_steps"] = self.relax(relax_time)
+            self.result.terms.append("initial_relaxation")
+        m.update()
+        self._check()
+        self._record()
+        dt = m.stable_dt(self.cfl)
+        if self.dt_initial:
+            dt = min(dt, float(self.dt_initial))
+        bar = None
+        if self.progress:
+            from tqdm import tqdm
+            bar = tqdm(total=self.schedule[-1], unit="s", desc=f"{self.scene.name}",
+                       bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s [{elapsed}<{remaining}]")
+        try:
+            for t_out in self.schedule[1:]:
+                while t_out - self.time > 1e-12 * max(1.0, t_out):
+                    remaining = t_out - self.time
+                    step_dt = remaining if remaining <= dt else (0.5 * remaining if remaining < 2 * dt else dt)
+                    self.advance(step_dt)
+                    self._check()
+                    if self.step >= self.max_steps:
+                        raise SimulationError(f"max_steps = {self.max_steps} reached", self.step,
+                                              self.time, None, self.result)
+                    dt = m.stable_dt(self.cfl)
+                    if not math.isfinite(dt) or dt <= 0.0:
+                        raise SimulationError(f"time step collapsed to {dt}", self.step, self.time,
+                                              None, self.result)
+                    if bar is not None:
+                        bar.update(step_dt)
+                self.time = t_out
+                self._record()
+        except SimulationError:
+            self.result.status = "failed"
+            self._finish(wall0)
+            raise
+        finally:
+            if bar is not None:
+                bar.close()
+        self.result.status = "completed"
+        self._finish(wall0)
+        return self.result
+
+    def _finish(self, wall0):
+        d = self.result.diagnostics
+        d["steps"] = self.step
+        d["wall_s"] = _time.perf_counter() - wall0
+        d["n_particles"] = int(self.model.p.n)
+        d["particle_steps_per_s"] = self.step * self.model.p.n / max(d["wall_s"], 1e-12)
+        d["newton_max_iterations"] = int(self.model.newton_iterations)
+        d["wall_reflections"] = int(self.model.wall_reflections)
+        d["t_final"] = self.time
+
+
+def run_scene(scene, progress=None):
+    """Run a validated scene and return its RunResult."""
+    return Simulation(scene, progress=progress).run()

@@ -1,0 +1,48 @@
+"""Bed elevation, bed gradient and Manning n from fixed bottom particles (paper eqs. 16-21).
+
+    b_i = sum_bp V_bp b_bp W(x_i - x_bp, h_bp) / sum_bp V_bp W(x_i - x_bp, h_bp)
+    n_i likewise
+    grad(b)_i = L_i sum_bp V_bp (b_bp - b_i) grad_i W(x_i - x_bp, h_bp)
+    L_i = [ sum_bp V_bp grad_i W(x_i - x_bp, h_bp) (x_bp - x_i) ]^(-1)
+
+The bottom particles sit on a regular grid x_bp = xb0 + k dxb, so the ones within 2 h_bp
+of x_i are found by index arithmetic, with no neighbour list.
+"""
+import math
+
+from numba import njit, prange
+
+from .kernels import dwdr, w
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def bed_at_particles(n, x, xb0, dxb, hb, b_bp, n_bp, b, dbdx, nman):
+    """Fill ``b``, ``dbdx`` and ``nman`` of particles 0..n-1 from the bottom particles."""
+    nb = b_bp.shape[0]
+    for i in prange(n):
+        xi = x[i]
+        k0 = max(0, int(math.floor((xi - 2.0 * hb - xb0) / dxb)))
+        k1 = min(nb - 1, int(math.ceil((xi + 2.0 * hb - xb0) / dxb)))
+        sw = 0.0
+        swb = 0.0
+        swn = 0.0
+        for k in range(k0, k1 + 1):
+            r = abs(xi - (xb0 + k * dxb))
+            wk = dxb * w(r, hb, 1)
+            sw += wk
+            swb += wk * b_bp[k]
+            swn += wk * n_bp[k]
+        bi = swb / sw
+        s_l = 0.0
+        s_g = 0.0
+        for k in range(k0, k1 + 1):
+            dxk = xi - (xb0 + k * dxb)
+            r = abs(dxk)
+            if r == 0.0:
+                continue
+            gw = dwdr(r, hb, 1) * dxk / r
+            s_l += dxb * gw * (-dxk)
+            s_g += dxb * (b_bp[k] - bi) * gw
+        b[i] = bi
+        nman[i] = swn / sw
+        dbdx[i] = s_g / s_l

@@ -1,0 +1,84 @@
+"""Depth by density summation with variable smoothing length (paper eqs. 22-23, 13).
+
+    rho_i = sum_j m_j W(x_i - x_j, h_i),     h_i = h0_i (rho0_i / rho_i)^(1/d_m)
+
+solved per particle by Newton-Raphson on f(rho) = rho - s(rho), with the exact
+derivative f'(rho) = 1 - s/rho + beta_i, each update clamped to [rho/2, 2 rho]
+(MODEL.md section 2). The correction factor
+
+    beta_i = -(1 / (d_m rho_i)) sum_j m_j r_ij dW(r_ij, h_i)/dr
+
+is 1 on a uniform lattice. Where h would exceed ``h_cap_i`` (a drying front, MODEL.md
+section 8) h is held at the cap, rho is the plain sum at that h and beta = 1 (h no
+longer depends on rho, so the grad-h correction vanishes).
+"""
+import math
+
+from numba import njit, prange
+
+from .kernels import dwdr, w
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def summation_density(n, x, m, rho, h, beta, h0, rho0, h_cap, capped,
+                      cell_of, cell_start, cell_count, order, cw, tol, max_iter):
+    """Solve density, smoothing length and beta of fluid particles ``0..n-1`` in place.
+
+    ``rho`` holds the initial guess on entry. Neighbours include ghosts (all particles in
+    the cell list). Returns the largest number of Newton iterations used.
+    """
+    ncell = cell_count.shape[0]
+    worst = 0
+    for i in prange(n):
+        r_i = rho[i]
+        xi = x[i]
+        it_used = 0
+        hi = h0[i] * rho0[i] / r_i
+        cap = False
+        b_i = 1.0
+        for it in range(max_iter):
+            it_used = it + 1
+            hi = h0[i] * rho0[i] / r_i
+            cap = hi > h_cap[i]
+            if cap:
+                hi = h_cap[i]
+            k = int(math.ceil(2.0 * hi / cw))
+            ci = cell_of[i]
+            s = 0.0
+            sr = 0.0
+            for c in range(max(0, ci - k), min(ncell - 1, ci + k) + 1):
+                for idx in range(cell_start[c], cell_start[c] + cell_count[c]):
+                    j = order[idx]
+                    r = abs(xi - x[j])
+                    if r < 2.0 * hi:
+                        s += m[j] * w(r, hi, 1)
+                        sr += m[j] * r * dwdr(r, hi, 1)
+            if cap:
+                r_new = s
+                b_i = 1.0
+            else:
+                b_i = -sr / r_i
+                fp = 1.0 - s / r_i + b_i
+                f = r_i - s
+                if fp > 0.0:
+                    r_new = r_i - f / fp
+                else:
+                    r_new = s
+                if r_new < 0.5 * r_i:
+                    r_new = 0.5 * r_i
+                elif r_new > 2.0 * r_i:
+                    r_new = 2.0 * r_i
+            done = abs(r_new - r_i) <= tol * r_i
+            r_i = r_new
+            if done:
+                break
+        rho[i] = r_i
+        if cap:
+            h[i] = h_cap[i]
+        else:
+            hh = h0[i] * rho0[i] / r_i
+            h[i] = hh if hh < h_cap[i] else h_cap[i]
+        beta[i] = b_i
+        capped[i] = cap
+        worst = max(worst, it_used)
+    return worst

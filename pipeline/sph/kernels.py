@@ -1,0 +1,44 @@
+"""Cubic spline kernel (Monaghan and Lattanzio 1985), MODEL.md section 2.
+
+    W(q) = a_d * { 2/3 - q^2 + q^3/2     0 <= q < 1
+                 { (2 - q)^3 / 6         1 <= q < 2
+                 { 0                     q >= 2,        q = r / h
+    a_d = 1/h (1D),  15/(7 pi h^2) (2D)
+"""
+import math
+
+from numba import njit
+
+_A2D = 15.0 / (7.0 * math.pi)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def norm(h, dim):
+    """Normalisation a_d of the cubic spline in ``dim`` dimensions."""
+    if dim == 1:
+        return 1.0 / h
+    return _A2D / (h * h)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def w(r, h, dim):
+    """Kernel value W(r, h)."""
+    q = r / h
+    if q >= 2.0:
+        return 0.0
+    if q < 1.0:
+        return norm(h, dim) * (2.0 / 3.0 - q * q + 0.5 * q * q * q)
+    t = 2.0 - q
+    return norm(h, dim) * t * t * t / 6.0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def dwdr(r, h, dim):
+    """Radial derivative dW/dr (<= 0)."""
+    q = r / h
+    if q >= 2.0:
+        return 0.0
+    if q < 1.0:
+        return norm(h, dim) / h * (-2.0 * q + 1.5 * q * q)
+    t = 2.0 - q
+    return -norm(h, dim) / h * 0.5 * t * t
