@@ -15,11 +15,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..scenario.fields import evaluate, initial_tracer, initial_water
-from ..sph.bed import bed_at_particles
+from ..sph.bed import add_bed_slope, bed_at_particles
 from ..sph.density import summation_density
-from ..sph.friction import kick, kick_with_friction
+from ..sph.integrate import drift, kick, kick_scalar, kick_with_friction, stable_dt
 from ..sph.momentum import internal_acceleration
-from ..sph.neighbours import allocate_cells, build_cells
+from ..sph.neighbours import allocate_cells, build_cells, cell_max_h
 from ..sph.transport import diffusion_rate
 from ..sph.walls import make_ghosts, reflect_through_walls, sync_ghost_field, sync_ghosts
 
@@ -104,6 +104,10 @@ class Model:
         return (self.p.conc[:, :n] * self.p.m[:n]).sum(axis=1) / self.rho_w
 
     @property
+    def du_max(self):
+        return float(self.tracer_du.max()) if self.tracer_du.size else 0.0
+
+    @property
     def h_max(self):
         return float(self.p.h[: self.p.n + self.p.ng].max())
 
@@ -119,57 +123,48 @@ class Model:
                 raise RuntimeError("ghost particle storage exhausted")
             p.ng = ng
         n_all = n + p.ng
-        cell_of, cell_start, cell_count, order = self.cells
-        build_cells(p.x, n_all, self.x_lo, self.cw, cell_of, cell_start, cell_count, order)
+        cells = self.cells
+        cell_of = cells[0]
+        build_cells(p.x, n_all, self.x_lo, self.cw, *cells[:4])
         it = summation_density(n, p.x, p.m, p.rho, p.h, p.beta, p.h0, p.rho0, p.h_cap, p.capped,
-                               cell_of, cell_start, cell_count, order, self.cw,
-                               self.newton_tol, self.newton_max_iter)
+                               *cells, self.cw, self.newton_tol, self.newton_max_iter)
         self.newton_iterations = max(self.newton_iterations, it)
         sync_ghosts(n, p.ng, p.src, p.rho, p.h, p.beta)
+        cell_max_h(n_all, p.h, cell_of, cells[4])
         h_max = self.h_max
         internal_acceleration(n, p.x, p.v, p.m, p.rho, p.h, p.beta, self.g, self.rho_w,
-                              self.eta_visc, self.use_viscosity, cell_of, cell_start,
-                              cell_count, order, self.cw, h_max, p.acc)
+                              self.eta_visc, self.use_viscosity, *cells, self.cw, h_max, p.acc)
         if self.use_bed:
             bt = self.bottom
             bed_at_particles(n, p.x, bt["x0"], bt["dx"], bt["h"], bt["b"], bt["n"],
                              p.b, p.dbdx, p.nman)
-            p.acc[:n] -= self.g * p.dbdx[:n]
+            add_bed_slope(n, self.g, p.dbdx, p.acc)
         for k in range(len(self.tracer_names)):
             if self.tracer_du[k] > 0.0:
                 sync_ghost_field(n, p.ng, p.src, p.conc[k])
                 diffusion_rate(n, p.x, p.m, p.rho, p.h, p.conc[k], self.tracer_du[k],
-                               cell_of, cell_start, cell_count, order, self.cw, h_max,
-                               p.dcdt[k])
+                               *cells, self.cw, h_max, p.dcdt[k])
 
     def half_kick(self, dt):
         """v += dt/2 a (with implicit friction where the scene has any); C += dt/2 DC/Dt."""
         p = self.p
         n = p.n
         if self.use_friction:
-            kick_with_friction(n, p.v, p.acc, 0.5 * dt, self.g, p.nman, p.rho / self.rho_w)
+            kick_with_friction(n, p.v, p.acc, 0.5 * dt, self.g, p.nman, p.rho, self.rho_w)
         else:
             kick(n, p.v, p.acc, 0.5 * dt)
         for k in range(len(self.tracer_names)):
             if self.tracer_du[k] > 0.0:
-                p.conc[k, :n] += 0.5 * dt * p.dcdt[k, :n]
+                kick_scalar(n, p.conc[k], p.dcdt[k], 0.5 * dt)
 
     def drift(self, dt):
         """x += dt v."""
-        n = self.p.n
-        self.p.x[:n] += dt * self.p.v[:n]
+        drift(self.p.n, self.p.x, self.p.v, dt)
 
     def stable_dt(self, cfl):
         """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du]."""
         p = self.p
-        n = p.n
-        h = p.h[:n]
-        c = np.sqrt(self.g * p.rho[:n] / self.rho_w)
-        dt = float(np.min(cfl * h / (c + np.abs(p.v[:n]))))
-        du = float(self.tracer_du.max()) if self.tracer_du.size else 0.0
-        if du > 0.0:
-            dt = min(dt, float(0.125 * np.min(h) ** 2 / du))
-        return dt
+        return stable_dt(p.n, p.h, p.rho, p.v, self.g, self.rho_w, cfl, self.du_max)
 
 
 def _is_constant(values):
@@ -197,7 +192,7 @@ def build_model(scene):
         raise ValueError(f"scene {scene.name!r} has no water")
 
     # Bed and roughness: bottom particles only where they vary.
-    dx_b = float(scene.bed.dx_b) if scene.bed.dx_b else dx
+    dx_b = float(scene.dx_b)
     h_b = num.h_factor * dx_b
     margin = 2.0 * h_b + 2 * dx_b
     nb = int(np.ceil((x_max - x_min + 2 * margin) / dx_b)) + 1

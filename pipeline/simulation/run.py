@@ -54,7 +54,7 @@ class Simulation:
         t_end = float(scene.t_end)
         self.schedule = sorted({0.0, *[float(t) for t in scene.output.times if t <= t_end], t_end})
         x_min, x_max = (float(v) for v in scene.domain.x)
-        self.grid_x = grid_axis(x_min, x_max, float(scene.output.grid_dx))
+        self.grid_x = grid_axis(x_min, x_max, float(scene.grid_dx))
         self.progress = sys.stderr.isatty() if progress is None else progress
         self.step = 0
         self.time = 0.0

@@ -46,3 +46,10 @@ def bed_at_particles(n, x, xb0, dxb, hb, b_bp, n_bp, b, dbdx, nman):
         b[i] = bi
         nman[i] = swn / sw
         dbdx[i] = s_g / s_l
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def add_bed_slope(n, g, dbdx, acc):
+    """Bed-slope acceleration, a_i -= g grad(b)_i."""
+    for i in prange(n):
+        acc[i] -= g * dbdx[i]

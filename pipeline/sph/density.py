@@ -21,7 +21,7 @@ from .kernels import dwdr, w
 
 @njit(cache=True, nogil=True, parallel=True)
 def summation_density(n, x, m, rho, h, beta, h0, rho0, h_cap, capped,
-                      cell_of, cell_start, cell_count, order, cw, tol, max_iter):
+                      cell_of, cell_start, cell_count, order, cell_hmax, cw, tol, max_iter):
     """Solve density, smoothing length and beta of fluid particles ``0..n-1`` in place.
 
     ``rho`` holds the initial guess on entry. Neighbours include ghosts (all particles in

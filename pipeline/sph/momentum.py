@@ -20,7 +20,7 @@ from .kernels import dwdr
 
 @njit(cache=True, nogil=True, parallel=True)
 def internal_acceleration(n, x, v, m, rho, h, beta, g, rho_w, eta, viscosity,
-                          cell_of, cell_start, cell_count, order, cw, h_max, acc):
+                          cell_of, cell_start, cell_count, order, cell_hmax, cw, h_max, acc):
     """Write the pressure (+ viscosity) acceleration of fluid particles 0..n-1 into ``acc``."""
     ncell = cell_count.shape[0]
     gp = g / (2.0 * rho_w)
@@ -33,6 +33,9 @@ def internal_acceleration(n, x, v, m, rho, h, beta, g, rho_w, eta, viscosity,
         ci = cell_of[i]
         a = 0.0
         for c in range(max(0, ci - k), min(ncell - 1, ci + k) + 1):
+            gap = (abs(c - ci) - 1) * cw
+            if gap > 0.0 and gap >= 2.0 * max(hi, cell_hmax[c]):
+                continue
             for idx in range(cell_start[c], cell_start[c] + cell_count[c]):
                 j = order[idx]
                 if j == i:

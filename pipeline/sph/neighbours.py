@@ -39,6 +39,17 @@ def build_cells(x, n, x_lo, cw, cell_of, cell_start, cell_count, order):
 
 
 def allocate_cells(capacity, ncell):
-    """Arrays for ``build_cells``: (cell_of, cell_start, cell_count, order)."""
+    """Arrays for ``build_cells``: (cell_of, cell_start, cell_count, order, cell_hmax)."""
     return (np.zeros(capacity, np.int64), np.zeros(ncell, np.int64),
-            np.zeros(ncell, np.int64), np.zeros(capacity, np.int64))
+            np.zeros(ncell, np.int64), np.zeros(capacity, np.int64), np.zeros(ncell))
+
+
+@njit(cache=True, nogil=True)
+def cell_max_h(n, h, cell_of, cell_hmax):
+    """Largest smoothing length in each cell (lets pair loops skip cells out of reach)."""
+    for c in range(cell_hmax.shape[0]):
+        cell_hmax[c] = 0.0
+    for i in range(n):
+        c = cell_of[i]
+        if h[i] > cell_hmax[c]:
+            cell_hmax[c] = h[i]

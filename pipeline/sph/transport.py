@@ -17,7 +17,7 @@ from .kernels import dwdr
 
 @njit(cache=True, nogil=True, parallel=True)
 def diffusion_rate(n, x, m, rho, h, conc, du, cell_of, cell_start, cell_count, order,
-                   cw, h_max, dcdt):
+                   cell_hmax, cw, h_max, dcdt):
     """Write DC/Dt of one tracer (concentration ``conc``, uniform ``du``) into ``dcdt``."""
     ncell = cell_count.shape[0]
     k = int(math.ceil(2.0 * h_max / cw))
@@ -27,6 +27,9 @@ def diffusion_rate(n, x, m, rho, h, conc, du, cell_of, cell_start, cell_count, o
         ki = rho[i] * du
         s = 0.0
         for c in range(max(0, ci - k), min(ncell - 1, ci + k) + 1):
+            gap = (abs(c - ci) - 1) * cw
+            if gap > 0.0 and gap >= 2.0 * max(h[i], cell_hmax[c]):
+                continue
             for idx in range(cell_start[c], cell_start[c] + cell_count[c]):
                 j = order[idx]
                 if j == i:

@@ -1,0 +1,56 @@
+"""Leap-frog updates (kick, drift, time step; MODEL.md section 6) and Manning bed friction,
+integrated semi-implicitly in each half kick (MODEL.md section 3).
+
+    S_f = n^2 v |v| / d^(4/3)
+    v <- (v + dt/2 a) / (1 + dt/2 g n^2 |v| / d^(4/3))
+
+The explicit form blows up as d -> 0; the implicit denominator is >= 1, so friction can
+only slow a particle down, never reverse it, however thin the water.
+"""
+from numba import njit, prange
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def kick_with_friction(n, v, acc, half_dt, g, nman, rho, rho_w):
+    """Half kick ``v += half_dt * acc`` with implicit Manning friction, in place."""
+    for i in prange(n):
+        nn = nman[i]
+        k = half_dt * g * nn * nn * abs(v[i]) / (rho[i] / rho_w) ** (4.0 / 3.0)
+        v[i] = (v[i] + half_dt * acc[i]) / (1.0 + k)
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def kick(n, v, acc, half_dt):
+    """Half kick ``v += half_dt * acc`` (no friction), in place."""
+    for i in prange(n):
+        v[i] += half_dt * acc[i]
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def drift(n, x, v, dt):
+    """Drift x += dt v (the particles' own motion: advection of everything they carry)."""
+    for i in prange(n):
+        x[i] += dt * v[i]
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def kick_scalar(n, c, dcdt, half_dt):
+    """Half kick of a carried scalar (a concentration), c += half_dt * dc/dt."""
+    for i in prange(n):
+        c[i] += half_dt * dcdt[i]
+
+
+@njit(cache=True, nogil=True)
+def stable_dt(n, h, rho, v, g, rho_w, cfl, du_max):
+    """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du]."""
+    dt = 1e300
+    for i in range(n):
+        c = (g * rho[i] / rho_w) ** 0.5
+        d = cfl * h[i] / (c + abs(v[i]))
+        if d < dt:
+            dt = d
+        if du_max > 0.0:
+            d = 0.125 * h[i] * h[i] / du_max
+            if d < dt:
+                dt = d
+    return dt
