@@ -320,7 +320,7 @@ class Output(_Model):
 
 # --------------------------------------------------------------------------- scene
 
-_DESCRIPTIVE = ("title", "description", "references")
+_DESCRIPTIVE = ("title", "description", "references", "compare")
 _SAMPLES = 1025
 
 
@@ -376,6 +376,16 @@ def _canon_spec(v: Any) -> Any:
     return _fields.canonical_formula(v) if isinstance(v, str) else v
 
 
+EXACT_SOLUTIONS = ("ritter", "stoker", "lake_at_rest")
+
+
+class Compare(_Model):
+    """How the report judges a run (not part of the run key: it changes no result)."""
+
+    exact: Optional[Literal[EXACT_SOLUTIONS]] = None
+    reach_margin: NonNegative = 20.0
+
+
 class Scene(_Model):
     """One validated case: everything a run needs."""
 
@@ -391,6 +401,7 @@ class Scene(_Model):
     physics: Physics = Physics()
     numerics: Numerics
     output: Output
+    compare: Compare = Compare()
 
     _source: Optional[str] = PrivateAttr(default=None)
 
