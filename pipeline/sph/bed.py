@@ -7,6 +7,15 @@
 
 The bottom particles sit on a regular grid x_bp = xb0 + k dxb, so the ones within 2 h_bp
 of x_i are found by index arithmetic, with no neighbour list.
+
+Going past the paper for b_i only: the Shepard value is exact for a linear bed only where
+the neighbourhood is symmetric. With the Shepard mean position xbar_i = sum V x_bp W / sum V W
+and e_i = x_i - xbar_i, a linear bed has b_shep = b(x_i) - b' e_i, so b_i = b_shep + grad(b)_i e_i
+is exact for linear beds at any position (it is what the output's eta uses).
+The gradient itself stays the paper's form: a first-order-exact variant,
+g0 / (1 + e_i L_i sum V grad W), was tried and made the discrete lake at rest over the bump
+unstable (a perturbation of 1e-11 m/s grew to 2e-5 m/s in 250 s), whereas the paper's form
+keeps it at round-off (tests/test_physics.py).
 """
 import math
 
@@ -26,13 +35,16 @@ def bed_at_particles(n, x, xb0, dxb, hb, b_bp, n_bp, b, dbdx, nman):
         sw = 0.0
         swb = 0.0
         swn = 0.0
+        swx = 0.0
         for k in range(k0, k1 + 1):
-            r = abs(xi - (xb0 + k * dxb))
-            wk = dxb * w(r, hb, 1)
+            xk = xb0 + k * dxb
+            wk = dxb * w(abs(xi - xk), hb, 1)
             sw += wk
             swb += wk * b_bp[k]
             swn += wk * n_bp[k]
-        bi = swb / sw
+            swx += wk * xk
+        b_shep = swb / sw
+        e = xi - swx / sw
         s_l = 0.0
         s_g = 0.0
         for k in range(k0, k1 + 1):
@@ -40,12 +52,13 @@ def bed_at_particles(n, x, xb0, dxb, hb, b_bp, n_bp, b, dbdx, nman):
             r = abs(dxk)
             if r == 0.0:
                 continue
-            gw = dwdr(r, hb, 1) * dxk / r
-            s_l += dxb * gw * (-dxk)
-            s_g += dxb * (b_bp[k] - bi) * gw
-        b[i] = bi
+            gw = dxb * dwdr(r, hb, 1) * dxk / r
+            s_l += gw * (-dxk)
+            s_g += (b_bp[k] - b_shep) * gw
+        grad = s_g / s_l
+        b[i] = b_shep + grad * e
         nman[i] = swn / sw
-        dbdx[i] = s_g / s_l
+        dbdx[i] = grad
 
 
 @njit(cache=True, nogil=True, parallel=True)
