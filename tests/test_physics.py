@@ -135,8 +135,8 @@ def test_unstable_run_stops_with_clear_message_and_keeps_partial_files(tmp_path,
     real_drift = model_mod.drift
     state = {"calls": 0}
 
-    def drift_then_nan(n, x, v, dt):
-        real_drift(n, x, v, dt)
+    def drift_then_nan(n, x, v, dt, rho, drho):
+        real_drift(n, x, v, dt, rho, drho)
         state["calls"] += 1
         if state["calls"] == 12:
             v[3] = np.nan

@@ -50,6 +50,7 @@ class Particles:
     reach: np.ndarray
     capped: np.ndarray
     acc: np.ndarray
+    drho: np.ndarray
     b: np.ndarray
     dbdx: np.ndarray
     nman: np.ndarray
@@ -133,7 +134,7 @@ class Model:
         cell_max_h(n_all, p.h, cell_of, cells[4])
         h_max = self.h_max
         internal_acceleration(n, p.x, p.v, p.m, p.rho, p.h, p.beta, self.g, self.rho_w,
-                              self.eta_visc, self.use_viscosity, *cells, self.cw, h_max, p.acc)
+                              self.eta_visc, self.use_viscosity, *cells, self.cw, h_max, p.acc, p.drho)
         if self.use_bed:
             bt = self.bottom
             bed_at_particles(n, p.x, bt["x0"], bt["dx"], bt["h"], bt["b"], bt["n"],
@@ -159,7 +160,7 @@ class Model:
 
     def drift(self, dt):
         """x += dt v."""
-        drift(self.p.n, self.p.x, self.p.v, dt)
+        drift(self.p.n, self.p.x, self.p.v, dt, self.p.rho, self.p.drho)
 
     def stable_dt(self, cfl):
         """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du]."""
@@ -219,7 +220,7 @@ def build_model(scene):
     z = lambda: np.zeros(cap)  # noqa: E731
     p = Particles(
         n=n, x=z(), v=z(), m=z(), rho=z(), h=z(), beta=np.ones(cap), h0=z(), rho0=z(),
-        h_cap=z(), reach=z(), capped=np.zeros(cap, np.bool_), acc=z(), b=z(), dbdx=z(),
+        h_cap=z(), reach=z(), capped=np.zeros(cap, np.bool_), acc=z(), drho=z(), b=z(), dbdx=z(),
         nman=z(), src=np.zeros(cap, np.int64), conc=np.zeros((len(names), cap)),
         dcdt=np.zeros((len(names), cap)), ids=np.arange(n, dtype=np.int64),
     )

@@ -16,7 +16,7 @@ import math
 
 from numba import njit, prange
 
-from .kernels import dwdr, w
+from .kernels import dw_shape, w_shape
 
 
 @njit(cache=True, nogil=True, parallel=True)
@@ -44,15 +44,19 @@ def summation_density(n, x, m, rho, h, beta, h0, rho0, h_cap, capped,
                 hi = h_cap[i]
             k = int(math.ceil(2.0 * hi / cw))
             ci = cell_of[i]
+            inv_h = 1.0 / hi
             s = 0.0
             sr = 0.0
             for c in range(max(0, ci - k), min(ncell - 1, ci + k) + 1):
                 for idx in range(cell_start[c], cell_start[c] + cell_count[c]):
                     j = order[idx]
                     r = abs(xi - x[j])
-                    if r < 2.0 * hi:
-                        s += m[j] * w(r, hi, 1)
-                        sr += m[j] * r * dwdr(r, hi, 1)
+                    q = r * inv_h
+                    if q < 2.0:
+                        s += m[j] * w_shape(q)
+                        sr += m[j] * r * dw_shape(q)
+            s *= inv_h            # 1D: W = w_shape / h, dW/dr = dw_shape / h^2
+            sr *= inv_h * inv_h
             if cap:
                 r_new = s
                 b_i = 1.0

@@ -27,10 +27,16 @@ def kick(n, v, acc, half_dt):
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def drift(n, x, v, dt):
-    """Drift x += dt v (the particles' own motion: advection of everything they carry)."""
+def drift(n, x, v, dt, rho, drho):
+    """Drift x += dt v (the particles' own motion: advection of everything they carry), and
+    predict rho += dt D rho/Dt as the starting guess of the next density solve."""
     for i in prange(n):
         x[i] += dt * v[i]
+        r = rho[i] + dt * drho[i]
+        if r > 0.5 * rho[i]:
+            rho[i] = r
+        else:
+            rho[i] *= 0.5
 
 
 @njit(cache=True, nogil=True, parallel=True)

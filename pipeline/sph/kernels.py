@@ -42,3 +42,25 @@ def dwdr(r, h, dim):
         return norm(h, dim) / h * (-2.0 * q + 1.5 * q * q)
     t = 2.0 - q
     return -norm(h, dim) / h * 0.5 * t * t
+
+
+@njit(cache=True, nogil=True, inline="always")
+def w_shape(q):
+    """Dimensionless shape of W: W(r, h) = norm(h) * w_shape(r / h)."""
+    if q >= 2.0:
+        return 0.0
+    if q < 1.0:
+        return 2.0 / 3.0 - q * q + 0.5 * q * q * q
+    t = 2.0 - q
+    return t * t * t / 6.0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def dw_shape(q):
+    """Dimensionless shape of dW/dr: dW/dr(r, h) = norm(h) / h * dw_shape(r / h)."""
+    if q >= 2.0:
+        return 0.0
+    if q < 1.0:
+        return -2.0 * q + 1.5 * q * q
+    t = 2.0 - q
+    return -0.5 * t * t
