@@ -9,6 +9,8 @@ from .simulation import SimulationError, run_scene
 def run_to_files(scene, out_dir, progress=None, skip_existing=True):
     """Solve ``scene`` and write ``OUT/<key>/{particles,grid}.nc`` and ``run.json``.
 
+    Returns a dict: ``skipped`` (bool) and the paths ``particles``, ``grid``, ``summary``.
+
     An existing completed run is not redone (``skip_existing``). A run that goes unstable
     writes what it had recorded (``*.partial.nc``), records the error in ``run.json`` and
     re-raises the SimulationError.
@@ -17,7 +19,7 @@ def run_to_files(scene, out_dir, progress=None, skip_existing=True):
         done = read_summary(out_dir, scene)
         if done is not None and done.get("status") == "completed":
             d = run_dir(out_dir, scene)
-            return {"skipped": True, "summary": done,
+            return {"skipped": True, "summary": d / "run.json",
                     **{k: d / v for k, v in done.get("files", {}).items()}}
     try:
         result = run_scene(scene, progress=progress)
@@ -26,4 +28,4 @@ def run_to_files(scene, out_dir, progress=None, skip_existing=True):
             write_result(err.partial, out_dir, error=str(err))
         raise
     paths = write_result(result, out_dir)
-    return {"skipped": False, "summary": read_summary(out_dir, scene), **paths}
+    return {"skipped": False, **paths}

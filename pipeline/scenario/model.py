@@ -291,6 +291,7 @@ class Numerics(_Model):
     artificial_viscosity: Annotated[bool, Strict()] = True
     max_steps: Annotated[int, Strict(), Field(gt=0)] = 10_000_000
     relax_time: NonNegative = 0.0
+    diffusion: Literal["explicit", "rkl2"] = "explicit"
 
 
 class Output(_Model):

@@ -14,3 +14,7 @@ class SimulationError(RuntimeError):
         self.time = time
         self.particle = particle
         self.partial = partial  # the RunResult of what was recorded before the failure
+
+    def __reduce__(self):
+        # picklable across processes (dask workers); the partial result stays behind
+        return (SimulationError, (self.cause, self.step, self.time, self.particle))

@@ -20,7 +20,7 @@ from ..sph.density import summation_density
 from ..sph.integrate import drift, kick, kick_scalar, kick_with_friction, stable_dt
 from ..sph.momentum import internal_acceleration
 from ..sph.neighbours import allocate_cells, build_cells, cell_max_h
-from ..sph.transport import diffusion_rate
+from ..sph.transport import diffusion_rate, rkl2_coefficients, rkl2_stage, rkl2_stages
 from ..sph.walls import make_ghosts, reflect_through_walls, sync_ghost_field, sync_ghosts
 
 TERM_DENSITY = "density_summation_variable_h"
@@ -90,6 +90,9 @@ class Model:
     cw: float
     newton_tol: float
     newton_max_iter: int = 50
+    diffusion_scheme: str = "explicit"
+    work: dict = field(default_factory=dict)
+    rkl2_stage_count: int = 0
     terms: list = field(default_factory=list)
     newton_iterations: int = 0
     wall_reflections: int = 0
@@ -140,11 +143,45 @@ class Model:
             bed_at_particles(n, p.x, bt["x0"], bt["dx"], bt["h"], bt["b"], bt["n"],
                              p.b, p.dbdx, p.nman)
             add_bed_slope(n, self.g, p.dbdx, p.acc)
+        if self.diffusion_scheme == "explicit":
+            for k in range(len(self.tracer_names)):
+                if self.tracer_du[k] > 0.0:
+                    self._diffusion_rate(k, p.conc[k], p.dcdt[k], h_max)
+
+    def _diffusion_rate(self, k, conc, out, h_max):
+        p = self.p
+        sync_ghost_field(p.n, p.ng, p.src, conc)
+        diffusion_rate(p.n, p.x, p.m, p.rho, p.h, conc, self.tracer_du[k], *self.cells, self.cw,
+                       h_max, out)
+
+    def diffuse_rkl2(self, dt):
+        """Advance every diffusing tracer over ``dt`` at the current positions by RKL2
+        super-time-stepping (stable for dt up to (s^2 + s - 2)/4 explicit steps)."""
+        p = self.p
+        n = p.n
+        h_max = self.h_max
+        h_min = float(p.h[:n].min())
         for k in range(len(self.tracer_names)):
-            if self.tracer_du[k] > 0.0:
-                sync_ghost_field(n, p.ng, p.src, p.conc[k])
-                diffusion_rate(n, p.x, p.m, p.rho, p.h, p.conc[k], self.tracer_du[k],
-                               *cells, self.cw, h_max, p.dcdt[k])
+            du = self.tracer_du[k]
+            if du <= 0.0:
+                continue
+            s = rkl2_stages(dt, 0.125 * h_min * h_min / du)
+            self.rkl2_stage_count = max(self.rkl2_stage_count, s)
+            w = self.work
+            y0 = w["y0"]
+            y0[:] = p.conc[k]
+            ly0 = w["ly0"]
+            self._diffusion_rate(k, y0, ly0, h_max)
+            y2, y1, yn, ly1 = w["y2"], w["y1"], w["yn"], w["ly1"]
+            y2[:] = y0
+            coef = rkl2_coefficients(s)
+            rkl2_stage(n, y1, y0, y0, y0, ly0, ly0, 0.0, 0.0, coef[0][2], 0.0, dt)
+            for j in range(2, s + 1):
+                mu, nu, mu_t, gamma_t = coef[j - 1]
+                self._diffusion_rate(k, y1, ly1, h_max)
+                rkl2_stage(n, yn, y1, y2, y0, ly1, ly0, mu, nu, mu_t, gamma_t, dt)
+                y2, y1, yn = y1, yn, y2
+            p.conc[k, :n] = y1[:n]
 
     def half_kick(self, dt):
         """v += dt/2 a (with implicit friction where the scene has any); C += dt/2 DC/Dt."""
@@ -154,9 +191,10 @@ class Model:
             kick_with_friction(n, p.v, p.acc, 0.5 * dt, self.g, p.nman, p.rho, self.rho_w)
         else:
             kick(n, p.v, p.acc, 0.5 * dt)
-        for k in range(len(self.tracer_names)):
-            if self.tracer_du[k] > 0.0:
-                kick_scalar(n, p.conc[k], p.dcdt[k], 0.5 * dt)
+        if self.diffusion_scheme == "explicit":
+            for k in range(len(self.tracer_names)):
+                if self.tracer_du[k] > 0.0:
+                    kick_scalar(n, p.conc[k], p.dcdt[k], 0.5 * dt)
 
     def drift(self, dt):
         """x += dt v."""
@@ -165,7 +203,8 @@ class Model:
     def stable_dt(self, cfl):
         """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du]."""
         p = self.p
-        return stable_dt(p.n, p.h, p.rho, p.v, self.g, self.rho_w, cfl, self.du_max)
+        du = self.du_max if self.diffusion_scheme == "explicit" else 0.0
+        return stable_dt(p.n, p.h, p.rho, p.v, self.g, self.rho_w, cfl, du)
 
 
 def _is_constant(values):
@@ -251,7 +290,7 @@ def build_model(scene):
         terms.append(TERM_ADVECTION)
     for k, name in enumerate(names):
         if du[k] > 0.0:
-            terms.append(f"{TERM_DIFFUSION}:{name}")
+            terms.append(f"{TERM_DIFFUSION}:{name}" + (":rkl2" if num.diffusion == "rkl2" else ""))
     if walls:
         terms.append(TERM_WALLS)
 
@@ -265,7 +304,8 @@ def build_model(scene):
         use_friction=use_friction, friction_n_const=n_const if n_const is not None else np.nan,
         bottom=dict(x0=float(xb[0]), dx=dx_b, h=h_b, b=b_bp, n=n_bp), wall_x=wall_x,
         wall_normal=wall_normal, cells=allocate_cells(cap, ncell), x_lo=x_lo, cw=cw,
-        newton_tol=float(num.newton_tol), terms=terms,
+        newton_tol=float(num.newton_tol), terms=terms, diffusion_scheme=num.diffusion,
+        work={k: np.zeros(cap) for k in ("y0", "y1", "y2", "yn", "ly0", "ly1")},
     )
     if use_bed:
         # Lake at rest as the bed is seen by the particles: where a region gives the free

@@ -19,6 +19,9 @@ from .errors import SimulationError
 from .model import build_model
 
 
+SERIAL_BELOW = 4000  # particles; below this a run uses one numba thread
+
+
 @dataclass
 class RunResult:
     """What a run produced: particle and grid records at the output times, diagnostics."""
@@ -117,6 +120,8 @@ class Simulation:
         m.drift(dt)
         m.update()
         m.half_kick(dt)
+        if m.diffusion_scheme == "rkl2":
+            m.diffuse_rkl2(dt)
         self.time += dt
         self.step += 1
 
@@ -150,7 +155,21 @@ class Simulation:
         return steps
 
     def run(self):
-        """Step to the end time; return the RunResult (status 'completed')."""
+        """Step to the end time; return the RunResult (status 'completed').
+
+        Small scenes run on one thread: the start-up of a numba parallel region costs
+        more than the work of a few thousand particles."""
+        import numba
+
+        threads = numba.get_num_threads()
+        if self.model.p.n < SERIAL_BELOW:
+            numba.set_num_threads(1)
+        try:
+            return self._run()
+        finally:
+            numba.set_num_threads(threads)
+
+    def _run(self):
         m = self.model
         wall0 = _time.perf_counter()
         relax_time = float(getattr(self.scene.numerics, "relax_time", 0.0) or 0.0)
@@ -204,6 +223,7 @@ class Simulation:
         d["n_particles"] = int(self.model.p.n)
         d["particle_steps_per_s"] = self.step * self.model.p.n / max(d["wall_s"], 1e-12)
         d["newton_max_iterations"] = int(self.model.newton_iterations)
+        d["rkl2_max_stages"] = int(self.model.rkl2_stage_count)
         d["wall_reflections"] = int(self.model.wall_reflections)
         d["t_final"] = self.time
 

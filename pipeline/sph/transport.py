@@ -44,3 +44,37 @@ def diffusion_rate(n, x, m, rho, h, conc, du, cell_of, cell_start, cell_count, o
                 f = r * dwdr(r, hij, 1) / (r * r + eta * eta)
                 s += m[j] / (rho[i] * rho[j]) * (4.0 * ki * kj / (ki + kj)) * (conc[i] - conc[j]) * f
         dcdt[i] = s
+
+
+def rkl2_stages(dt, dt_explicit):
+    """Number of RKL2 stages s so that dt <= dt_explicit (s^2 + s - 2) / 4 (s >= 2)."""
+    ratio = dt / dt_explicit
+    s = int(math.ceil(0.5 * (math.sqrt(9.0 + 16.0 * ratio) - 1.0)))
+    return max(s, 2)
+
+
+def rkl2_coefficients(s):
+    """Stage coefficients (mu, nu, mu_t, gamma_t) of RKL2, Meyer, Balsara and Aslam (2014),
+    J. Comput. Phys. 257, 594: b_0 = b_1 = b_2 = 1/3, b_j = (j^2 + j - 2) / (2 j (j + 1)),
+    a_j = 1 - b_j, w1 = 4 / (s^2 + s - 2); stage j >= 2:
+    mu_j = (2j - 1)/j b_j/b_(j-1), nu_j = -(j - 1)/j b_j/b_(j-2), mu_t_j = mu_j w1,
+    gamma_t_j = -a_(j-1) mu_t_j; stage 1: mu_t_1 = b_1 w1."""
+    b = [1.0 / 3.0] * 3 + [(j * j + j - 2.0) / (2.0 * j * (j + 1.0)) for j in range(3, s + 1)]
+    w1 = 4.0 / (s * s + s - 2.0)
+    coef = [(0.0, 0.0, b[1] * w1, 0.0)]
+    for j in range(2, s + 1):
+        mu = (2.0 * j - 1.0) / j * b[j] / b[j - 1]
+        nu = -(j - 1.0) / j * b[j] / b[j - 2]
+        coef.append((mu, nu, mu * w1, -(1.0 - b[j - 1]) * mu * w1))
+    return coef
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def rkl2_stage(n, y_new, y1, y2, y0, ly1, ly0, mu, nu, mu_t, gamma_t, tau):
+    """Y_j = mu Y_(j-1) + nu Y_(j-2) + (1 - mu - nu) Y_0 + mu_t tau L(Y_(j-1)) + gamma_t tau L(Y_0).
+
+    Each L conserves sum m C exactly and the weights of the Y's sum to 1, so every stage
+    conserves the solute mass to round-off."""
+    for i in prange(n):
+        y_new[i] = (mu * y1[i] + nu * y2[i] + (1.0 - mu - nu) * y0[i]
+                    + mu_t * tau * ly1[i] + gamma_t * tau * ly0[i])

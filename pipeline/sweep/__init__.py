@@ -24,7 +24,14 @@ with ``scheduler="slurm"`` (optional extra ``pipeline[jobqueue]``) or by hand::
 See :mod:`pipeline.sweep.dask_sweep` for the details.
 """
 from .combine import combine_runs, swept_keys
-from .dask_sweep import TABLE_COLUMNS, RunSpec, plan_runs, run_sweep, runs_csv_path
+from .dask_sweep import (
+    TABLE_COLUMNS,
+    RunSpec,
+    SweepSetupError,
+    plan_runs,
+    run_sweep,
+    runs_csv_path,
+)
 
 __all__ = ["run_sweep", "combine_runs", "plan_runs", "runs_csv_path", "swept_keys",
-           "RunSpec", "TABLE_COLUMNS"]
+           "RunSpec", "SweepSetupError", "TABLE_COLUMNS"]

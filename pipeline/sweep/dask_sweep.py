@@ -58,14 +58,20 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Optional
+from typing import Any, Optional
 
-__all__ = ["run_sweep", "plan_runs", "runs_csv_path", "RunSpec", "TABLE_COLUMNS"]
+__all__ = ["run_sweep", "plan_runs", "runs_csv_path", "RunSpec", "SweepSetupError",
+           "TABLE_COLUMNS"]
 
 #: The columns every run table has, in this order; one column per swept key follows.
 TABLE_COLUMNS = ("scenario", "case", "sweep", "key", "status", "error", "wall_s", "run_dir")
 
 _STATUSES = ("completed", "skipped", "failed")
+
+
+class SweepSetupError(RuntimeError):
+    """The runs could not be sent anywhere: no dask-jobqueue, no scheduler at the
+    address, a bad ``scheduler`` argument."""
 
 
 @dataclass
@@ -224,8 +230,8 @@ def _slurm_cluster(n_workers: Optional[int], threads: int):
     try:
         from dask_jobqueue import SLURMCluster
     except ImportError as exc:
-        raise RuntimeError("scheduler='slurm' needs dask-jobqueue: "
-                           "pip install 'pipeline[jobqueue]'") from exc
+        raise SweepSetupError("scheduler='slurm' needs dask-jobqueue: "
+                              "pip install 'pipeline[jobqueue]'") from exc
     import dask
 
     kwargs: dict[str, Any] = {}
@@ -245,13 +251,14 @@ def _slurm_cluster(n_workers: Optional[int], threads: int):
 
 
 @contextlib.contextmanager
-def _client(scheduler, n_workers, threads, n_todo, dashboard):
-    """Yield ``(client, started_here)``."""
+def _client(scheduler, n_workers, threads, n_todo):
+    """Yield ``(client, local)``: ``local`` when it is a LocalCluster started here."""
     import dask
     from distributed import Client
 
     if scheduler is None:
-        scheduler = dask.config.get("scheduler-address", None) or None
+        scheduler = (os.environ.get("DASK_SCHEDULER_ADDRESS")
+                     or dask.config.get("scheduler-address", None) or None)
     if isinstance(scheduler, Client):
         yield scheduler, False
         return
@@ -260,18 +267,23 @@ def _client(scheduler, n_workers, threads, n_todo, dashboard):
             with Client(scheduler) as client:
                 yield client, False
             return
-        raise TypeError(f"scheduler must be None, an address, 'slurm', a Client or a "
+        raise SweepSetupError(f"scheduler must be None, an address, 'slurm', a Client or a "
                         f"cluster; got {scheduler!r}")
     if isinstance(scheduler, str) and scheduler.strip().lower() == "slurm":
         cluster = _slurm_cluster(n_workers, threads)
         try:
             with Client(cluster) as client:
-                yield client, True
+                yield client, False
         finally:
             cluster.close()
         return
     if isinstance(scheduler, str) and scheduler.strip():
-        with Client(scheduler.strip()) as client:
+        try:
+            client = Client(scheduler.strip())
+        except OSError as exc:
+            raise SweepSetupError(f"cannot reach the dask scheduler at "
+                                  f"{scheduler.strip()}: {exc}") from exc
+        with client:
             yield client, False
         return
 
@@ -282,7 +294,7 @@ def _client(scheduler, n_workers, threads, n_todo, dashboard):
     cluster = LocalCluster(
         n_workers=n, threads_per_worker=1, processes=True,
         env={"NUMBA_NUM_THREADS": str(threads)},
-        dashboard_address=":0" if dashboard else None,
+        dashboard_address=":0",   # a free port (the HTTP server starts anyway)
         silence_logs=logging.ERROR,
     )
     try:
@@ -381,11 +393,11 @@ def run_sweep(scenario_path, sweep=None, *, cases=None, overrides=None, out_dir=
         from pipeline.simulation.warmup import compile_kernels
 
         compile_kernels()  # workers then load the kernels from numba's cache
-        with _client(scheduler, n_workers, threads, len(todo),
-                     show and _dashboard_available()) as (client, _):
+        with _client(scheduler, n_workers, threads, len(todo)) as (client, local):
             if show:
+                # a LocalCluster serves the dashboard only with bokeh installed
                 link = getattr(client, "dashboard_link", None)
-                if link and _dashboard_available():
+                if link and (not local or _dashboard_available()):
                     print(f"dask dashboard: {link}", file=sys.stderr)
             _fan_out(client, todo, out, threads, show, plan, results)
         from pipeline.output.run_files import read_summary

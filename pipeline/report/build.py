@@ -1,0 +1,648 @@
+"""Build the HTML reports: run a profile, measure every run, write pages and a summary.
+
+``build_reports(profile, data_dir, out_dir)`` runs what the profile asks for (through
+:func:`pipeline.sweep.run_sweep`; finished runs on disk are skipped), measures every run
+with :mod:`pipeline.compare`, and writes
+
+* ``<out_dir>/index.html`` -- the headline table, links to every page, failed runs;
+* ``<out_dir>/<scenario>/<case>.html`` -- profiles against the exact solution at each
+  output time, error norms, mass drift, min/max C, particles, steps, wall time, terms;
+  front (Ritter) or middle depth, shock and contact (Stoker);
+* ``<out_dir>/<scenario>/sweep_<name>.html`` -- error against dx (fitted order) and
+  against wall time, with the finite-volume peers on the same axes where comparable;
+* ``<out_dir>/SUMMARY.md`` -- the headline numbers as text and the build time;
+* ``<out_dir>/metrics.csv`` and ``<out_dir>/runs.csv`` -- every record and run row.
+
+The peers' table (cases A and B of the project's ``fv_peers.csv``) ships as package data
+in ``pipeline/report/reference/`` and is copied to ``<data_dir>/reference/``, which the
+report then reads.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import html
+import importlib.resources
+import json
+import math
+import os
+import pathlib
+import re
+import shutil
+import time
+from typing import Any, Callable, Optional
+
+import numpy as np
+import pandas as pd
+
+from ..compare import convergence_table, fit_order, run_metrics, self_convergence
+from . import figures
+from .runs import PROFILES, Job, plan_jobs, run_jobs
+
+__all__ = ["PROFILES", "PEER_MATCH", "build_reports", "copy_reference", "load_peers"]
+
+#: Which peer case (``fv_peers.csv`` column ``case``) a run compares with: the exact
+#: solution, the channel length L (m) and the output time t (s) must all match.
+PEER_MATCH: dict[str, dict[str, Any]] = {
+    "A": {"exact": "ritter", "L": 50.0, "t": 2.0, "title": "dry dam break (Ritter)"},
+    "B": {"exact": "stoker", "L": 2000.0, "t": 50.0, "title": "wet dam break (Stoker)"},
+}
+PEERS_CSV = "fv_peers_dambreak.csv"
+
+#: Column notes shown under the tables (units and definitions).
+COLUMN_NOTES = {
+    "t": "output time (s)",
+    "dx": "initial particle spacing numerics.dx (m)",
+    "n_particles": "fluid particles",
+    "steps": "time steps of the whole run (all output times)",
+    "wall_s": "solve wall time of the whole run (s), from run.json (for short runs it "
+              "includes numba's first-call overhead in a fresh process)",
+    "l1_h, l2_h, linf_h": "depth errors on the output grid: relative L1 sum|h-he|/sum he, "
+                          "relative L2, Linf max|h-he| (m); dry grid points count as h = 0. "
+                          "Ritter: over the exact wetted region; Stoker: over the disturbed "
+                          "reach [x0 + head t - margin, x0 + shock t + margin]",
+    "l1_u, l2_u, linf_u": "velocity errors, the same way (relative to sum|u_exact|; Linf in m/s)",
+    "l1_c, l2_c, linf_c": "concentration errors on the grid (relative; Linf in kg/m³); "
+                          "exact_applies_c = False where Du > 0 (the Du = 0 solution is then "
+                          "only a guide)",
+    "l1_h_domain_mean": "mean absolute depth error over the whole channel grid, dry = 0 (m): "
+                        "the finite-volume peers' l1_h",
+    "mass_drift": "solute mass drift (M(t) - M(0)) / M(0)",
+    "c_min, c_max": "min and max C over the particles (kg/m³)",
+    "c_exact_kept": "every particle's C equals its initial value exactly",
+    "h_min": "min depth over the particles (m)",
+    "volume_drift": "water volume drift (V(t) - V(0)) / V(0)",
+    "front_*": "wet/dry front: largest particle x and largest grid x with h > 1e-3 m, "
+               "against the exact x0 + 2 c0 t (m; _dx: in units of dx)",
+    "h_m, h_m_rel_err": "middle-state depth: median particle depth between the fan tail "
+                        "+ 10 m and the shock - 10 m (m), and its relative error",
+    "shock_*": "first x past the fan tail where the grid depth falls below (h_m + h_R)/2 "
+               "(interpolated between grid points), error in m and in dx",
+    "contact_*": "where the particles' C (sorted by x) first falls below (C_L + C_R)/2 "
+                 "(interpolated between particles), error in m and in dx",
+}
+
+_CSS = """
+body { font-family: sans-serif; max-width: 1150px; margin: 1.5em auto; padding: 0 1em;
+       color: #222; line-height: 1.4; }
+h1 { font-size: 1.5em; } h2 { font-size: 1.2em; margin-top: 1.6em; }
+table.tbl { border-collapse: collapse; font-size: 0.82em; margin: 0.6em 0; }
+table.tbl th, table.tbl td { border: 1px solid #ccc; padding: 2px 6px; text-align: right; }
+table.tbl th { background: #f0f0f0; }
+img { max-width: 100%; border: 1px solid #ddd; margin: 0.4em 0; }
+.note { color: #555; font-size: 0.88em; }
+.bad { color: #a00; }
+dl.notes { font-size: 0.82em; color: #444; } dl.notes dt { font-weight: bold; }
+code { background: #f6f6f6; padding: 0 3px; }
+"""
+
+_CASE_COLUMNS = ["t", "dx", "n_particles", "steps", "wall_s", "l1_h", "l2_h", "linf_h",
+                 "l1_u", "l2_u", "linf_u", "l1_c", "l2_c", "linf_c", "exact_applies_c",
+                 "l1_h_domain_mean", "mass_drift", "c_min", "c_max", "c_exact_kept", "h_min",
+                 "volume_drift"]
+_RITTER_COLUMNS = ["t", "dx", "front_exact", "front_particle", "front_err_particle",
+                   "front_err_particle_dx", "front_grid", "front_err_grid",
+                   "front_err_grid_dx", "c_exact_kept"]
+_STOKER_COLUMNS = ["t", "dx", "h_m_exact", "h_m", "h_m_rel_err", "shock_exact", "shock_x",
+                   "shock_err", "shock_err_dx", "contact_exact", "contact_x", "contact_err",
+                   "contact_err_dx", "exact_applies_c", "reach_lo", "reach_hi"]
+
+
+# --------------------------------------------------------------------------- helpers
+
+def _f(v, fmt: str = ".3g") -> str:
+    if v is None:
+        return "n/a"
+    if isinstance(v, (bool, np.bool_)):
+        return "yes" if v else "no"
+    try:
+        fv = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    if not math.isfinite(fv):
+        return "n/a"
+    return format(fv, fmt)
+
+
+def _table(df: pd.DataFrame, columns: Optional[list] = None) -> str:
+    if df is None or df.empty:
+        return '<p class="note">(none)</p>'
+    if columns is not None:
+        df = df[[c for c in columns if c in df.columns]]
+    df = df.copy()
+    for c in df.columns:
+        if df[c].dtype == object:
+            df[c] = df[c].map(lambda v: "" if v is None or (isinstance(v, float) and
+                                                           math.isnan(v)) else v)
+    return df.to_html(index=False, border=0, classes="tbl", na_rep="",
+                      float_format=lambda v: format(v, ".4g"), escape=True)
+
+
+def _notes(keys) -> str:
+    items = "".join(f"<dt>{html.escape(k)}</dt><dd>{html.escape(COLUMN_NOTES[k])}</dd>"
+                    for k in keys if k in COLUMN_NOTES)
+    return f'<dl class="notes">{items}</dl>' if items else ""
+
+
+def _page(title: str, body: str, up: Optional[str] = None) -> str:
+    nav = f'<p><a href="{html.escape(up)}">&larr; index</a></p>' if up else ""
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
+            f"{nav}<h1>{html.escape(title)}</h1>\n{body}\n</body></html>\n")
+
+
+def _write(path: pathlib.Path, text: str, log) -> pathlib.Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+    log(f"writing {path}")
+    return path
+
+
+def _rel(target, start_dir) -> str:
+    return pathlib.Path(os.path.relpath(target, start_dir)).as_posix()
+
+
+def _slug(s: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", str(s))
+
+
+def _img(src: str, alt: str) -> str:
+    return f'<p><img src="{html.escape(src)}" alt="{html.escape(alt)}"></p>'
+
+
+# --------------------------------------------------------------------------- reference
+
+def copy_reference(data_dir) -> pathlib.Path:
+    """Copy the packaged peers' table and its README into ``<data_dir>/reference/``;
+    return the CSV path there."""
+    dest = pathlib.Path(data_dir) / "reference"
+    dest.mkdir(parents=True, exist_ok=True)
+    src = importlib.resources.files("pipeline.report") / "reference"
+    for name, out in ((PEERS_CSV, PEERS_CSV), ("README.md", "README.md")):
+        with importlib.resources.as_file(src / name) as p:
+            shutil.copyfile(p, dest / out)
+    return dest / PEERS_CSV
+
+
+def load_peers(csv_path) -> pd.DataFrame:
+    """The peers' table with ``dx = L / n_cells``, a plot ``label`` and ``ok`` (not
+    failed, finite l1_h)."""
+    df = pd.read_csv(csv_path)
+    length = df["case"].map({k: v["L"] for k, v in PEER_MATCH.items()})
+    df["dx"] = length / df["n_cells"]
+    failed = df["notes"].fillna("").str.contains("FAILED")
+    df["ok"] = ~failed & np.isfinite(df["l1_h"])
+    short = df["solver"] + " " + df["scheme"].str.split("/").str[0]
+    full = df["solver"] + " " + df["scheme"]
+    # the short name unless two schemes plotted for one case would share it
+    shared = (df[df["ok"]].assign(short=short).groupby(["case", "short"])["scheme"]
+              .transform("nunique") > 1).reindex(df.index, fill_value=False)
+    df["label"] = np.where(shared, full, short)
+    return df
+
+
+def _peer_case(rec) -> Optional[str]:
+    for k, m in PEER_MATCH.items():
+        if rec.get("exact") == m["exact"] and abs(float(rec.get("L", math.nan)) - m["L"]) < 1e-9:
+            return k
+    return None
+
+
+# --------------------------------------------------------------------------- measuring
+
+class _Measured:
+    """Metrics of every run the jobs produced (each run measured once)."""
+
+    def __init__(self, log):
+        self.by_dir: dict[str, list[dict]] = {}
+        self.failed: list[dict] = []
+        self.log = log
+        self._sf: dict[str, Any] = {}
+
+    def scene(self, job: Job, case: str):
+        from pipeline.scenario import load_scenario
+
+        key = str(job.path)
+        if key not in self._sf:
+            self._sf[key] = load_scenario(job.path)
+        return self._sf[key].cases.get(case)
+
+    def measure(self, job: Job) -> pd.DataFrame:
+        rows = []
+        if job.error:
+            self.failed.append({"scenario": job.scenario, "case": ", ".join(job.cases or []),
+                                "sweep": job.name if job.kind == "sweep" else "", "key": "",
+                                "error": job.error})
+        for _, r in job.rows.iterrows():
+            d = str(r["run_dir"])
+            if r["status"] == "failed":
+                self.failed.append({"scenario": r["scenario"], "case": r["case"],
+                                    "sweep": r.get("sweep", ""), "key": r["key"],
+                                    "error": r.get("error", "") or _json_error(d)})
+                continue
+            if d not in self.by_dir:
+                try:
+                    recs = list(run_metrics(d, self.scene(job, r["case"])).values())
+                except Exception as exc:  # noqa: BLE001 - listed as failed
+                    self.failed.append({"scenario": r["scenario"], "case": r["case"],
+                                        "sweep": r.get("sweep", ""), "key": r["key"],
+                                        "error": f"metrics: {type(exc).__name__}: {exc}"})
+                    recs = []
+                self.by_dir[d] = recs
+            for rec in self.by_dir[d]:
+                rows.append({**rec, **{k: r[k] for k in r.index
+                                       if k not in rec and k not in ("status", "error")}})
+        return pd.DataFrame(rows)
+
+
+def _json_error(run_dir) -> str:
+    try:
+        return json.loads((pathlib.Path(run_dir) / "run.json").read_text()).get("error") or ""
+    except (OSError, ValueError):
+        return ""
+
+
+# --------------------------------------------------------------------------- pages
+
+def _case_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, profile_name: str,
+               measured: _Measured, log) -> tuple[pathlib.Path, dict]:
+    sdir = out_dir / job.scenario
+    page = sdir / f"{_slug(job.name)}.html"
+    scene = measured.scene(job, job.name)
+    parts = []
+    title = f"{job.scenario}: case {job.name}"
+    if scene is not None and scene.description:
+        parts.append(f"<p>{html.escape(scene.description)}</p>")
+    exact = scene.compare.exact if scene is not None else None
+    parts.append(f"<p>Exact solution: <b>{html.escape(str(exact))}</b>. Profile "
+                 f"<code>{html.escape(profile_name)}</code>"
+                 + (": overrides " + ", ".join(f"<code>{html.escape(k)} = {html.escape(str(v))}"
+                                               f"</code>" for k, v in job.overrides.items())
+                    if job.overrides else ": the scenario's own values") + ".</p>")
+    headline: dict = {"scenario": job.scenario, "case": job.name, "exact": exact,
+                      "page": page, "records": []}
+    failed = job.rows[job.rows["status"] == "failed"] if job.rows is not None else None
+    if job.error:
+        parts.append(f'<p class="bad">This case could not run: {html.escape(job.error)}</p>')
+    if failed is not None and not failed.empty:
+        parts.append('<h2 class="bad">Failed run</h2>' + _table(failed, ["key", "error"]))
+    if df.empty:
+        parts.append('<p class="bad">No finished run to show.</p>')
+        _write(page, _page(title, "\n".join(parts), "../index.html"), log)
+        return page, headline
+    df = df.sort_values("t")
+    first = df.iloc[0]
+    terms = str(first.get("terms", ""))
+    parts.append(f"<p>dx = {_f(first['dx'])} m, output grid spacing "
+                 f"{_f(first.get('grid_dx'))} m, {_f(first.get('n_particles'), 'g')} particles, "
+                 f"{_f(first.get('steps'), 'g')} steps, {_f(first['wall_s'])} s wall time. Run "
+                 f"<a href=\"{html.escape(_rel(pathlib.Path(first['run_dir']) / 'run.json', sdir))}\">"
+                 f"{html.escape(str(first['key']))}</a>.</p>")
+    parts.append("<h2>Terms the run used</h2><ul>" + "".join(
+        f"<li><code>{html.escape(t.strip())}</code></li>" for t in terms.split(",") if t.strip())
+        + "</ul>")
+    parts.append("<h2>Errors and diagnostics</h2>" + _table(df, _CASE_COLUMNS))
+    if exact == "ritter":
+        parts.append("<h2>Wet/dry front against the exact front x0 + 2 c0 t</h2>"
+                     + _table(df, _RITTER_COLUMNS))
+    elif exact == "stoker":
+        parts.append("<h2>Middle state, shock and contact</h2>" + _table(df, _STOKER_COLUMNS))
+        if not bool(first.get("exact_applies_c", True)):
+            parts.append(f'<p class="note">Du = {_f(first.get("Du"))} m²/s: the contact is '
+                         "diffused; no closed form covers C, so its position and C errors "
+                         "are measured against the Du = 0 solution only as a guide "
+                         "(exact_applies_c = False). The resolution sweep's finest run is "
+                         "the reference for C where a sweep covers this case.</p>")
+    parts.append(_notes(["t", "dx", "l1_h, l2_h, linf_h", "l1_u, l2_u, linf_u",
+                         "l1_c, l2_c, linf_c", "l1_h_domain_mean", "mass_drift", "c_min, c_max",
+                         "c_exact_kept", "h_min", "volume_drift"]
+                        + (["front_*"] if exact == "ritter" else [])
+                        + (["h_m, h_m_rel_err", "shock_*", "contact_*"] if exact == "stoker"
+                           else [])))
+    parts.append("<h2>Profiles</h2>")
+    for _, rec in df.iterrows():
+        t = float(rec["t"])
+        fig = sdir / "figures" / f"{_slug(job.name)}_t{_slug(f'{t:g}')}.png"
+        figures.profile_figure(rec["run_dir"], t, exact, rec.to_dict(), fig,
+                               title=f"{job.scenario} / {job.name}, dx = {rec['dx']:g} m")
+        log(f"writing {fig}")
+        parts.append(_img(_rel(fig, sdir), f"profiles of {job.name} at t = {t:g} s"))
+    parts.append('<p class="note">Lines: SPH fields interpolated on the output grid; '
+                 "markers: the particles; black: the exact solution. Dotted verticals: exact "
+                 "shock and contact (Stoker) or exact, particle and grid fronts (Ritter).</p>")
+    headline["records"] = df.to_dict("records")
+    _write(page, _page(title, "\n".join(parts), "../index.html"), log)
+    return page, headline
+
+
+def _first_tracer(df: pd.DataFrame) -> Optional[str]:
+    names = [c[len("Du_"):] for c in df.columns if c.startswith("Du_")]
+    return names[0] if names else None
+
+
+def _conv_all(df: pd.DataFrame, quantities) -> pd.DataFrame:
+    parts = [convergence_table(df, q) for q in quantities if q in df.columns]
+    parts = [p for p in parts if not p.empty]
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+
+
+def _sweep_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, peers: pd.DataFrame,
+                peers_csv: pathlib.Path, log) -> tuple[pathlib.Path, dict]:
+    sdir = out_dir / job.scenario
+    page = sdir / f"sweep_{_slug(job.name)}.html"
+    title = f"{job.scenario}: sweep {job.name}"
+    parts = [f"<p>{html.escape(job.description)}</p>" if job.description else ""]
+    rows = job.rows if job.rows is not None else pd.DataFrame()
+    swept = [c for c in rows.columns if c not in ("scenario", "case", "sweep", "key", "status",
+                                                   "error", "wall_s", "run_dir")]
+    if job.values is not None:
+        parts.append('<p class="note">Ad-hoc sweep of the report profile: '
+                     + ", ".join(f"<code>{html.escape(k)}</code> = {html.escape(str(v))}"
+                                 for k, v in job.values.items()) + ".</p>")
+    if job.error:
+        parts.append(f'<p class="bad">This sweep could not run: {html.escape(job.error)}</p>')
+    parts.append("<h2>Runs</h2>" + _table(rows, ["case"] + swept + ["status", "wall_s", "key",
+                                                                     "error"]))
+    summary: dict = {"scenario": job.scenario, "sweep": job.name, "page": page, "cases": {}}
+    if df.empty:
+        parts.append('<p class="bad">No finished run to show.</p>')
+        _write(page, _page(title, "\n".join(parts), "../index.html"), log)
+        return page, summary
+    by_dx = "numerics.dx" in swept or df["dx"].nunique() > 1
+    for case, cdf in df.groupby("case", sort=False):
+        cdf = cdf.sort_values(["t", "dx"], ascending=[True, False])
+        exact = cdf["exact"].iloc[0]
+        applies = bool(cdf.get("exact_applies_c", pd.Series([False])).fillna(False).all())
+        parts.append(f"<h2>Case {html.escape(str(case))} (exact: {html.escape(str(exact))})</h2>")
+        parts.append(_table(cdf, ["t", "dx", "n_particles", "steps", "wall_s", "l1_h", "l2_h",
+                                  "linf_h", "l1_u", "l1_c", "exact_applies_c",
+                                  "l1_h_domain_mean", "l1_c_domain_mean", "mass_drift", "c_min",
+                                  "c_max", "h_m_rel_err", "shock_err_dx", "contact_err_dx",
+                                  "front_err_particle", "front_err_grid"]))
+        quantities = ["l1_h", "l2_h", "linf_h", "l1_u", "l1_h_domain_mean"]
+        if applies:
+            quantities.insert(4, "l1_c")
+        conv = _conv_all(cdf, quantities)
+        summary["cases"][case] = {"exact": exact, "conv": conv, "records": cdf}
+        if not by_dx:
+            parts.append('<p class="note">This sweep does not vary the resolution: no orders.</p>')
+            continue
+        parts.append("<h3>Observed orders (coarse to fine)</h3>" + _table(conv))
+        base = sdir / "figures" / f"sweep_{_slug(job.name)}_{_slug(case)}"
+        sets = {"L1 h": convergence_table(cdf, "l1_h"), "L1 u": convergence_table(cdf, "l1_u")}
+        if applies:
+            sets["L1 C"] = convergence_table(cdf, "l1_c")
+        f1 = figures.sweep_error_figure(sets, f"{base}_errors.png",
+                                        f"{job.scenario} / {case}: relative errors against dx")
+        log(f"writing {f1}")
+        parts.append(_img(_rel(f1, sdir), "relative errors against dx"))
+
+        pcase = _peer_case(cdf.iloc[0].to_dict())
+        ours = cdf
+        pp = pd.DataFrame()
+        ptitle = ""
+        if pcase is not None:
+            m = PEER_MATCH[pcase]
+            ours = cdf[np.isclose(cdf["t"].astype(float), m["t"])]
+            pp = peers[(peers["case"] == pcase) & peers["ok"]]
+            ptitle = f" and finite-volume peers (case {pcase}, t = {m['t']:g} s)"
+            if ours.empty:
+                ours, pp, ptitle = cdf, pd.DataFrame(), ""
+        f2 = figures.peer_figure(ours, pp, "dx", "l1_h_domain_mean", "l1_h", f"{base}_peers_dx.png",
+                                 f"{case}: domain-mean |h - h_exact|{ptitle}",
+                                 "dx: particle spacing or cell size (m)",
+                                 "(1/L) Σ|h - h_exact| dx (m)", fit=True)
+        f3 = figures.peer_figure(ours, pp, "wall_s", "l1_h_domain_mean", "l1_h",
+                                 f"{base}_peers_wall.png",
+                                 f"{case}: speed-accuracy trade{ptitle}",
+                                 "wall time of the solve (s)", "(1/L) Σ|h - h_exact| dx (m)")
+        for f in (f2, f3):
+            log(f"writing {f}")
+        parts.append(_img(_rel(f2, sdir), "domain-mean depth error against dx"))
+        parts.append(_img(_rel(f3, sdir), "domain-mean depth error against wall time"))
+        if pcase == "B" and applies and "l1_c_domain_mean" in ours:
+            f4 = figures.peer_figure(ours, pp[np.isfinite(pp["l1_c"])] if not pp.empty else pp,
+                                     "dx", "l1_c_domain_mean", "l1_c",
+                                     f"{base}_peers_c.png",
+                                     f"{case}: domain-mean |C - C_exact|{ptitle}",
+                                     "dx: particle spacing or cell size (m)",
+                                     "(1/L) Σ|C - C_exact| dx (kg/m³)", fit=True)
+            log(f"writing {f4}")
+            parts.append(_img(_rel(f4, sdir), "domain-mean concentration error against dx"))
+        if pcase is not None:
+            parts.append(f'<p class="note">Peers: {html.escape(PEER_MATCH[pcase]["title"])} '
+                         "from <a href=\"" + html.escape(_rel(peers_csv, sdir)) + "\">"
+                         f"{html.escape(peers_csv.name)}</a> (see its "
+                         "<a href=\"" + html.escape(_rel(peers_csv.parent / "README.md", sdir))
+                         + "\">README</a>); their wall times are solve times on one core of a "
+                         "shared 2-core machine: compare ratios and orders of magnitude (ours are "
+                         "whole-run solve times from run.json; a short run's includes numba's "
+                         "first-call overhead). Lines join resolutions in order of dx. Like "
+                         "is plotted with like: the peers' l1_h is a domain mean, so ours is "
+                         "l1_h_domain_mean.</p>")
+        tracer = _first_tracer(cdf)
+        if not applies and tracer and cdf["dx"].nunique() > 1:
+            sc = self_convergence(cdf, tracer)
+            if not sc.empty:
+                summary["cases"][case]["self_c"] = sc
+                parts.append("<h3>C against the finest run (no exact solution for Du &gt; 0)"
+                             "</h3>" + _table(sc))
+    parts.append(_notes(["l1_h, l2_h, linf_h", "l1_u, l2_u, linf_u", "l1_c, l2_c, linf_c",
+                         "l1_h_domain_mean"]))
+    _write(page, _page(title, "\n".join(p for p in parts if p), "../index.html"), log)
+    return page, summary
+
+
+# --------------------------------------------------------------------------- summary
+
+def _case_lines(h: dict) -> list[str]:
+    lines = [f"### {h['scenario']} / {h['case']} (exact: {h['exact']})", ""]
+    if not h["records"]:
+        lines += ["No finished run.", ""]
+        return lines
+    for r in h["records"]:
+        s = (f"- t = {_f(r['t'], 'g')} s, dx = {_f(r['dx'], 'g')} m: L1 h = {_f(r.get('l1_h'))}, "
+             f"L1 u = {_f(r.get('l1_u'))}, L1 C = {_f(r.get('l1_c'))}"
+             + ("" if r.get("exact_applies_c", True) else " (Du > 0: exact Du = 0 only a guide)"))
+        if h["exact"] == "ritter":
+            s += (f"; front error: particle {_f(r.get('front_err_particle'))} m, grid (h > 1e-3) "
+                  f"{_f(r.get('front_err_grid'))} m; C kept exactly: {_f(r.get('c_exact_kept'))}")
+        elif h["exact"] == "stoker":
+            s += (f"; middle depth {_f(r.get('h_m'), '.4g')} m (exact {_f(r.get('h_m_exact'), '.4g')}, "
+                  f"rel. error {_f(r.get('h_m_rel_err'))}); shock error {_f(r.get('shock_err'))} m "
+                  f"({_f(r.get('shock_err_dx'))} dx); contact error {_f(r.get('contact_err'))} m "
+                  f"({_f(r.get('contact_err_dx'))} dx)")
+        s += (f"; solute mass drift {_f(r.get('mass_drift'))}; C in [{_f(r.get('c_min'), '.4g')}, "
+              f"{_f(r.get('c_max'), '.4g')}]; {_f(r.get('n_particles'), 'g')} particles, "
+              f"{_f(r.get('steps'), 'g')} steps, wall {_f(r.get('wall_s'))} s")
+        lines.append(s)
+    lines.append("")
+    return lines
+
+
+def _sweep_lines(s: dict) -> list[str]:
+    lines = [f"### {s['scenario']} / sweep {s['sweep']}", ""]
+    if not s["cases"]:
+        lines += ["No finished run.", ""]
+    for case, c in s["cases"].items():
+        conv = c["conv"]
+        lines.append(f"Case {case} (exact: {c['exact']}):")
+        lines.append("")
+        if conv is None or conv.empty:
+            lines += ["(no errors)", ""]
+            continue
+        lines.append("| quantity | t (s) | dx (m) | error | observed order | fitted order |")
+        lines.append("|---|---|---|---|---|---|")
+        for _, r in conv.iterrows():
+            lines.append(f"| {r['quantity']} | {_f(r['t'], 'g')} | {_f(r['dx'], 'g')} | "
+                         f"{_f(r['error'], '.4g')} | {_f(r['observed_order'], '.3f')} | "
+                         f"{_f(r['fitted_order'], '.3f')} |")
+        lines.append("")
+        sc = c.get("self_c")
+        if sc is not None and not sc.empty:
+            lines.append("C against the finest run (Du > 0): " + "; ".join(
+                f"t = {_f(r['t'], 'g')} s, dx = {_f(r['dx'], 'g')} m: {_f(r['error'], '.4g')}"
+                for _, r in sc.iterrows()))
+            lines.append("")
+    return lines
+
+
+# --------------------------------------------------------------------------- public
+
+def build_reports(profile="default", data_dir="data", out_dir="reports", *,
+                  scenarios_dir=None, scheduler=None, n_workers=None, progress=None,
+                  log: Callable[[str], None] = None) -> pathlib.Path:
+    """Run ``profile`` (a name of :data:`PROFILES` or a profile dict), measure the runs
+    and write the reports; return the path of ``<out_dir>/index.html``.
+
+    Runs live in ``<data_dir>/runs`` (finished runs are reused); ``scenarios_dir``
+    defaults to ``scenarios/`` in the working directory, else the one next to the
+    package. ``scheduler``/``n_workers``/``progress`` go to ``run_sweep``."""
+    t_start = time.perf_counter()
+
+    def _log(msg):
+        print(msg, flush=True)
+
+    log = log or _log
+    data_dir = pathlib.Path(data_dir)
+    out_dir = pathlib.Path(out_dir)
+    runs_dir = data_dir / "runs"
+    if scenarios_dir is None:
+        scenarios_dir = pathlib.Path("scenarios")
+        if not scenarios_dir.is_dir():
+            scenarios_dir = pathlib.Path(__file__).resolve().parents[2] / "scenarios"
+    profile_name = profile if isinstance(profile, str) else str(profile.get("name", "custom"))
+    spec = PROFILES[profile] if isinstance(profile, str) else profile
+    if isinstance(profile, str) and profile not in PROFILES:
+        raise ValueError(f"unknown profile {profile!r}; profiles: {', '.join(PROFILES)}")
+    log(f"report profile {profile_name}: {spec.get('description', '')}")
+
+    peers_csv = copy_reference(data_dir)
+    peers = load_peers(peers_csv)
+    jobs = plan_jobs(spec, scenarios_dir)
+    t_run = time.perf_counter()
+    run_jobs(jobs, runs_dir, scheduler=scheduler, n_workers=n_workers, progress=progress,
+             log=log)
+    run_s = time.perf_counter() - t_run
+
+    measured = _Measured(log)
+    case_heads, sweep_heads, all_rows, all_metrics = [], [], [], []
+    for job in jobs:
+        df = measured.measure(job)
+        if job.rows is not None and not job.rows.empty:
+            all_rows.append(job.rows.assign(job=job.label, job_kind=job.kind))
+        if not df.empty:
+            all_metrics.append(df.assign(job=job.label, job_kind=job.kind))
+        if job.kind == "case":
+            _, h = _case_page(job, df, out_dir, profile_name, measured, log)
+            case_heads.append(h)
+        else:
+            _, s = _sweep_page(job, df, out_dir, peers, peers_csv, log)
+            sweep_heads.append(s)
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    metrics = pd.concat(all_metrics, ignore_index=True) if all_metrics else pd.DataFrame()
+    runs = pd.concat(all_rows, ignore_index=True) if all_rows else pd.DataFrame()
+    metrics.to_csv(out_dir / "metrics.csv", index=False)
+    runs.to_csv(out_dir / "runs.csv", index=False)
+    log(f"writing {out_dir / 'metrics.csv'}")
+    failed = pd.DataFrame(measured.failed, columns=["scenario", "case", "sweep", "key", "error"])
+    total_s = time.perf_counter() - t_start
+    stamp = _dt.datetime.now().replace(microsecond=0).isoformat(sep=" ")
+
+    # ---- index.html
+    parts = [f"<p>Profile <code>{html.escape(profile_name)}</code>: "
+             f"{html.escape(spec.get('description', ''))}</p>",
+             f"<p class=\"note\">Built {html.escape(stamp)} in {total_s:.1f} s "
+             f"(runs {run_s:.1f} s). Runs under <code>{html.escape(str(runs_dir))}</code>; "
+             f"<a href=\"SUMMARY.md\">SUMMARY.md</a>, <a href=\"metrics.csv\">metrics.csv</a>, "
+             f"<a href=\"runs.csv\">runs.csv</a>.</p>"]
+    parts.append("<h2>Cases</h2>")
+    head_rows = []
+    for h in case_heads:
+        link = f'<a href="{html.escape(_rel(h["page"], out_dir))}">{html.escape(h["case"])}</a>'
+        if not h["records"]:
+            head_rows.append({"scenario": h["scenario"], "case": link, "exact": h["exact"],
+                              "status": "no finished run"})
+        for r in h["records"]:
+            head_rows.append({
+                "scenario": h["scenario"], "case": link, "exact": h["exact"], "t": r["t"],
+                "dx": r["dx"], "l1_h": r.get("l1_h"), "l1_u": r.get("l1_u"),
+                "l1_c": r.get("l1_c"), "front_err_particle": r.get("front_err_particle"),
+                "h_m_rel_err": r.get("h_m_rel_err"), "shock_err_dx": r.get("shock_err_dx"),
+                "contact_err_dx": r.get("contact_err_dx"), "mass_drift": r.get("mass_drift"),
+                "c_min": r.get("c_min"), "c_max": r.get("c_max"), "wall_s": r.get("wall_s"),
+                "status": "completed"})
+    hdf = pd.DataFrame(head_rows)
+    if hdf.empty:
+        parts.append('<p class="note">(none)</p>')
+    else:
+        parts.append(hdf.to_html(index=False, border=0, classes="tbl", na_rep="", escape=False,
+                                 float_format=lambda v: format(v, ".4g")))
+    parts.append("<h2>Sweeps</h2><ul>")
+    for s in sweep_heads:
+        orders = []
+        for case, c in s["cases"].items():
+            conv = c["conv"]
+            if conv is not None and not conv.empty:
+                for t, g in conv[conv["quantity"] == "l1_h"].groupby("t"):
+                    orders.append(f"{case} t = {t:g} s: L1 h order {_f(g['fitted_order'].iloc[0], '.2f')}")
+        parts.append(f'<li><a href="{html.escape(_rel(s["page"], out_dir))}">'
+                     f"{html.escape(s['scenario'])} / {html.escape(s['sweep'])}</a>"
+                     + (": " + html.escape("; ".join(orders)) if orders else "") + "</li>")
+    parts.append("</ul>" if sweep_heads else "<li>(none)</li></ul>")
+    parts.append("<h2>Failed runs</h2>")
+    parts.append(_table(failed) if not failed.empty else '<p class="note">None.</p>')
+    parts.append("<h2>Reference</h2><p>Finite-volume peers: "
+                 f"<a href=\"{html.escape(_rel(peers_csv, out_dir))}\">{html.escape(peers_csv.name)}"
+                 f"</a> (<a href=\"{html.escape(_rel(peers_csv.parent / 'README.md', out_dir))}\">"
+                 "provenance</a>).</p>")
+    parts.append(_notes(list(COLUMN_NOTES)))
+    index = _write(out_dir / "index.html", _page("SPH shallow water + solute transport: reports",
+                                                 "\n".join(parts)), log)
+
+    # ---- SUMMARY.md
+    md = [f"# Reports, profile `{profile_name}`", "",
+          spec.get("description", ""), "",
+          f"Built {stamp}; total build time {total_s:.1f} s (runs {run_s:.1f} s).", "",
+          "## Cases", ""]
+    for h in case_heads:
+        md += _case_lines(h)
+    md += ["## Sweeps", ""]
+    if not sweep_heads:
+        md += ["(none)", ""]
+    for s in sweep_heads:
+        md += _sweep_lines(s)
+    md += ["## Failed runs", ""]
+    if failed.empty:
+        md += ["None.", ""]
+    else:
+        for _, r in failed.iterrows():
+            md.append(f"- {r['scenario']} / {r['case']} {('(sweep ' + str(r['sweep']) + ')') if r['sweep'] else ''}"
+                      f" {r['key']}: {r['error']}")
+        md.append("")
+    _write(out_dir / "SUMMARY.md", "\n".join(md), log)
+    total_s = time.perf_counter() - t_start
+    log(f"reports built in {total_s:.1f} s: {index}")
+    return index

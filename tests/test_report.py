@@ -1,0 +1,150 @@
+"""Tests of ``pipeline.report``: the quick profile end to end, links, failed runs."""
+import html.parser
+import pathlib
+import time
+
+import pandas as pd
+import pytest
+
+from pipeline.report import PROFILES, build_reports
+from pipeline.report import runs as report_runs
+
+CASES = ("dry_bed", "wet_bed", "wet_bed_du100")
+
+
+class _Links(html.parser.HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.img, self.a = [], []
+
+    def handle_starttag(self, tag, attrs):
+        d = dict(attrs)
+        if tag == "img" and "src" in d:
+            self.img.append(d["src"])
+        if tag == "a" and "href" in d:
+            self.a.append(d["href"])
+
+
+def _local(target: str) -> bool:
+    return not (target.startswith(("http:", "https:", "mailto:", "#", "data:")))
+
+
+def _check_links(out: pathlib.Path) -> int:
+    n = 0
+    for page in out.rglob("*.html"):
+        p = _Links()
+        p.feed(page.read_text(encoding="utf-8"))
+        for src in p.img:
+            assert _local(src), src
+            f = (page.parent / src).resolve()
+            assert f.is_file(), f"{page}: missing image {src}"
+            assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", f
+            n += 1
+        for href in p.a:
+            if not _local(href):
+                continue
+            f = (page.parent / href.split("#")[0]).resolve()
+            assert f.exists(), f"{page}: broken link {href}"
+    return n
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    root = tmp_path_factory.mktemp("quick")
+    t0 = time.perf_counter()
+    index = build_reports(profile="quick", data_dir=root / "data", out_dir=root / "reports")
+    return root, index, time.perf_counter() - t0
+
+
+def test_quick_profile_end_to_end(quick):
+    root, index, elapsed = quick
+    out = root / "reports"
+    assert index == out / "index.html" and index.is_file()
+    assert (out / "SUMMARY.md").is_file()
+    for case in CASES:
+        assert (out / "case5_dambreak" / f"{case}.html").is_file()
+    assert (out / "case5_dambreak" / "sweep_dx_quick.html").is_file()
+    n_img = _check_links(out)
+    assert n_img >= len(CASES) + 3          # one profile figure per case and time, sweep figures
+    text = index.read_text()
+    assert "Failed runs" in text and "dry_bed" in text
+    assert elapsed < 120
+
+
+def test_quick_summary_and_metrics(quick):
+    root, _, _ = quick
+    out = root / "reports"
+    md = (out / "SUMMARY.md").read_text()
+    assert "total build time" in md
+    for case in CASES:
+        assert case in md
+    assert "L1 h" in md and "middle depth" in md and "shock error" in md and "contact error" in md
+    assert "fitted order" in md
+    m = pd.read_csv(out / "metrics.csv")
+    assert set(CASES) <= set(m["case"])
+    assert m["l1_h"].notna().all()
+    dry = m[(m["case"] == "dry_bed") & (m["job"] == "case5_dambreak/dry_bed")]
+    assert len(dry) == 1 and bool(dry["c_exact_kept"].iloc[0])
+    assert m["mass_drift"].abs().max() < 1e-10
+
+
+def test_reference_copy(quick):
+    root, _, _ = quick
+    ref = root / "data" / "reference"
+    peers = pd.read_csv(ref / "fv_peers_dambreak.csv")
+    assert set(peers["case"]) == {"A", "B"}
+    assert len(peers) > 20
+    readme = (ref / "README.md").read_text()
+    assert "fv_peers.csv" in readme and "domain-mean" in readme
+
+
+def test_rebuild_skips_finished_runs_with_fallback(quick, monkeypatch):
+    root, _, _ = quick
+    monkeypatch.setattr(report_runs, "get_run_sweep",
+                        lambda: (report_runs.fallback_run_sweep, False))
+    lines = []
+    t0 = time.perf_counter()
+    index = build_reports(profile="quick", data_dir=root / "data", out_dir=root / "reports2",
+                          log=lines.append)
+    assert time.perf_counter() - t0 < 30
+    assert any("fallback" in s for s in lines)
+    assert any(s.startswith("running case") for s in lines)
+    assert any(s.startswith("writing") for s in lines)
+    assert lines[-1].startswith("reports built in")
+    runs = pd.read_csv(root / "reports2" / "runs.csv")
+    assert set(runs["status"]) == {"skipped"}
+    _check_links(index.parent)
+
+
+def test_failed_runs_are_listed(tmp_path, monkeypatch):
+    monkeypatch.setattr(report_runs, "get_run_sweep",
+                        lambda: (report_runs.fallback_run_sweep, False))
+    profile = {
+        "name": "broken",
+        "description": "a run that fails and a job with bad input",
+        "scenarios": {"case5_dambreak": {
+            "cases": {"dry_bed": {"numerics.dx": 2.0, "numerics.max_steps": 1},
+                      "wet_bed": {"numerics.dxx": 2.0}},
+        }},
+    }
+    index = build_reports(profile=profile, data_dir=tmp_path / "d", out_dir=tmp_path / "r",
+                          log=lambda s: None)
+    text = index.read_text()
+    assert "max_steps" in text          # the SimulationError message
+    assert "dxx" in text                # the ScenarioError of the bad override
+    page = (tmp_path / "r" / "case5_dambreak" / "dry_bed.html").read_text()
+    assert "Failed run" in page
+    assert "max_steps" in (tmp_path / "r" / "SUMMARY.md").read_text()
+    _check_links(tmp_path / "r")
+
+
+def test_profiles_are_data():
+    assert {"quick", "default", "full"} <= set(PROFILES)
+    default = PROFILES["default"]["scenarios"]["case5_dambreak"]
+    assert set(default["cases"]) == set(CASES)
+    assert default["sweeps"]["dx_wet"]["cases"] == ["wet_bed"]
+    jobs = report_runs.plan_jobs("default", pathlib.Path(__file__).resolve().parents[1] / "scenarios")
+    kinds = [(j.kind, j.name) for j in jobs]
+    assert ("sweep", "dx") in kinds and ("sweep", "dx_wet") in kinds
+    full = report_runs.plan_jobs("full", pathlib.Path(__file__).resolve().parents[1] / "scenarios")
+    assert {j.name for j in full if j.kind == "sweep"} >= {"dx", "dx_wet"}
