@@ -96,21 +96,33 @@ def test_stoker_tracer_contact(wet_run):
     assert set(np.unique(c)) == {0.5, 0.7}  # Du = 0: carried unchanged
 
 
-def _du100(t_end):
-    scene = load_scene(CASE5, "wet_bed_du100", [f"output.times=[{t_end}]"])
+def _du100(t_end, scheme):
+    scene = load_scene(CASE5, "wet_bed_du100",
+                       [f"output.times=[{t_end}]", f'numerics.diffusion="{scheme}"'])
     return run_scene(scene, progress=False)
 
 
-def test_du100_solute_mass_conserved_short():
-    r = _du100(2.0)
+def _mass_conserved_no_new_extrema(r):
     m = np.array(r.diagnostics["solute_mass"])[:, 0]
     assert abs(m[-1] - m[0]) / m[0] <= 1e-10
     c = r.particle_array("C")[:, -1]
     assert c.min() >= 0.5 - 1e-12 and c.max() <= 0.7 + 1e-12   # diffusion: no new extrema
 
 
+def test_du100_solute_mass_conserved_explicit_short():
+    _mass_conserved_no_new_extrema(_du100(2.0, "explicit"))
+
+
+def test_du100_solute_mass_conserved_rkl2_to_50s():
+    _mass_conserved_no_new_extrema(_du100(50.0, "rkl2"))
+
+
 @pytest.mark.slow
-def test_du100_solute_mass_conserved_to_50s():
-    r = _du100(50.0)
-    m = np.array(r.diagnostics["solute_mass"])[:, 0]
-    assert abs(m[-1] - m[0]) / m[0] <= 1e-10
+def test_du100_explicit_to_50s_and_rkl2_agree():
+    """The paper's explicit scheme over the whole run (about 20 min on this machine)."""
+    ex = _du100(50.0, "explicit")
+    _mass_conserved_no_new_extrema(ex)
+    rk = _du100(50.0, "rkl2")
+    x_e, c_e = ex.particle_array("x")[:, -1], ex.particle_array("C")[:, -1]
+    x_r, c_r = rk.particle_array("x")[:, -1], rk.particle_array("C")[:, -1]
+    assert np.abs(np.interp(x_e, x_r, c_r) - c_e).max() < 1e-3

@@ -111,12 +111,15 @@ def test_friction_cannot_reverse_thin_water():
     assert np.all(u[mid] >= 0.0) and np.all(u[mid] <= 0.5)
 
 
-def test_diffusion_of_gaussian_in_still_water():
-    """sigma^2 = sigma0^2 + 2 Du t at uniform depth; solute mass kept to round-off."""
+@pytest.mark.parametrize("scheme", ["explicit", "rkl2"])
+def test_diffusion_of_gaussian_in_still_water(scheme):
+    """sigma^2 = sigma0^2 + 2 Du t at uniform depth; solute mass kept to round-off.
+    The SPH Laplacian is within 1.8 % of Du C'' at sigma = 20 dx (MODEL.md 9); after the
+    spread the L1 error of C itself is well under 1 %."""
     s0, du, t = 20.0, 1.0, 100.0
     scene = _scene(tracer={"C": {"Du": du, "initial": [{"x": [0.0, 1000.0],
                                                          "value": f"exp(-(x-500)**2/{2*s0*s0})"}]}},
-                   numerics={"dx": 1.0}, output={"times": [t], "grid_dx": 5.0})
+                   numerics={"dx": 1.0, "diffusion": scheme}, output={"times": [t], "grid_dx": 5.0})
     r = run_scene(scene, progress=False)
     x = r.particle_array("x")[:, -1]
     c = r.particle_array("C")[:, -1]

@@ -11,6 +11,7 @@ import sys
 import time as _time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from ..output.grid import grid_axis, interpolate_1d
@@ -116,6 +117,7 @@ class Simulation:
     def advance(self, dt):
         """One kick-drift-kick step of length ``dt``."""
         m = self.model
+        self._use_threads()
         m.half_kick(dt)
         m.drift(dt)
         m.update()
@@ -131,6 +133,7 @@ class Simulation:
         kinetic energy passes a peak, so they settle into the discrete equilibrium of the
         initial state (a lake at rest over an uneven bed). Returns the steps used."""
         m = self.model
+        self._use_threads()
         n = m.p.n
         v0 = m.p.v[:n].copy()
         m.p.v[:n] = 0.0
@@ -154,16 +157,14 @@ class Simulation:
         m.p.v[:n] = v0
         return steps
 
+    def _use_threads(self):
+        """Small scenes run on one thread: the start-up of a numba parallel region costs
+        more than the work of a few thousand particles (and much more on a busy machine)."""
+        numba.set_num_threads(1 if self.model.p.n < SERIAL_BELOW else numba.config.NUMBA_NUM_THREADS)
+
     def run(self):
-        """Step to the end time; return the RunResult (status 'completed').
-
-        Small scenes run on one thread: the start-up of a numba parallel region costs
-        more than the work of a few thousand particles."""
-        import numba
-
+        """Step to the end time; return the RunResult (status 'completed')."""
         threads = numba.get_num_threads()
-        if self.model.p.n < SERIAL_BELOW:
-            numba.set_num_threads(1)
         try:
             return self._run()
         finally:
