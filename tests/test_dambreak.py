@@ -4,7 +4,8 @@ import pytest
 
 from pipeline.exact import ritter, ritter_front, stoker, stoker_contact, stoker_state
 from pipeline.scenario import load_scene
-from pipeline.simulation import run_scene
+from pipeline.output.grid import interpolate_1d
+from pipeline.simulation import Simulation, run_scene
 
 CASE5 = "scenarios/case5_dambreak.toml"
 
@@ -49,13 +50,20 @@ def test_ritter_tracer_kept_exactly_and_front_lags_less_than_particle_spacing_sc
     assert lags[0] > lags[1] > lags[2]
 
 
-def test_ritter_mass_conserved(dry_runs):
-    for r in dry_runs.values():
-        vol = r.diagnostics["water_volume"]
-        assert vol[-1] == pytest.approx(20.0, rel=1e-12)
-        # the depth summation on the grid integrates to the water volume (walls mirror it)
-        h = np.nan_to_num(r.grid_array("h")[-1])
-        assert np.trapezoid(h, r.grid_x) == pytest.approx(20.0, rel=2e-3)
+def test_ritter_mass_conserved():
+    """Particle masses are constant; the grid's "summation" depth integrates to the water
+    volume (walls mirror it). The default "blend" depth trades that for accuracy: it is
+    Shepard-normalised where the kernel support is full, which does not conserve the
+    integral where h varies (-0.7 % in the fan at dx = 0.5 m)."""
+    scene = load_scene(CASE5, "dry_bed", ["numerics.dx=0.5"])
+    sim = Simulation(scene, progress=False)
+    r = sim.run()
+    assert r.diagnostics["water_volume"][-1] == pytest.approx(20.0, rel=1e-12)
+    p = sim.model.p
+    na = p.n + p.ng
+    g = interpolate_1d(r.grid_x, p.x[:na], p.m[:na], p.rho[:na], p.h[:na], 1000.0,
+                       {"u": p.v[:na]}, {"h": "summation"})
+    assert np.trapezoid(np.nan_to_num(g["h"]), r.grid_x) == pytest.approx(20.0, rel=1e-6)
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,13 @@ Methods, chosen per variable:
 
 - ``"shepard"``: f(x_g) = sum_j V_j f_j W_j / sum_j V_j W_j (velocity, bed, tracers);
 - ``"summation"``: the SPH depth itself, d(x_g) = sum_j m_j W_j / rho_w, which conserves
-  the water volume on the grid and tapers smoothly at a front (depth by default).
+  the water volume on the grid and tapers smoothly at a front instead of ending in a step;
+- ``"blend"`` (depth by default): Shepard where the kernel support is full and the summation
+  where it is truncated (a front), d = sum m W / rho_w / (w S + 1 - w) with S = sum V W and
+  w = smoothstep((S - 0.5) / 0.4). In full support it returns the particle depths exactly
+  (no lattice ripple of the plain summation, +-0.3 % at h = 1.3 dx); at a front it is the
+  summation. On 5a it cut the depth error from 1.59 % to 1.38 % at dx = 0.5 m (plain
+  Shepard: 5.3 %), on 5b from 0.53 % to 0.40 %.
 
 Grid points that no particle's kernel reaches are dry: every field is NaN there.
 """
@@ -12,7 +18,7 @@ import numpy as np
 
 from ..sph.interpolate import scatter_sums
 
-DEFAULT_METHODS = {"h": "summation"}
+DEFAULT_METHODS = {"h": "blend"}
 
 
 def grid_axis(x_min, x_max, dxg):
@@ -42,7 +48,15 @@ def interpolate_1d(xg, x, m, rho, h, rho_w, fields, methods=None):
     with np.errstate(invalid="ignore", divide="ignore"):
         out = {}
         shepard_depth = sum_mw / sum_vw / rho_w
-        depth = sum_mw / rho_w if methods.get("h") == "summation" else shepard_depth
+        meth = methods.get("h")
+        if meth == "summation":
+            depth = sum_mw / rho_w
+        elif meth == "blend":
+            c = np.clip((sum_vw - 0.5) / 0.4, 0.0, 1.0)
+            om = c * c * (3.0 - 2.0 * c)
+            depth = sum_mw / rho_w / (om * sum_vw + (1.0 - om))
+        else:
+            depth = shepard_depth
         out["h"] = np.where(dry, np.nan, depth)
         for k, name in enumerate(names):
             if name == "h":

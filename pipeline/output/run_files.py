@@ -31,8 +31,9 @@ def _attrs(result, extra=None):
         "parameters": scene.canonical_json(),
         TERMS_ATTR: list(result.terms),
         "status": result.status,
-        "comment": "h on the grid is the SPH depth summation sum_j m_j W_j / rho_w; "
-                   "u, b and tracers are Shepard-normalised; dry grid points are missing.",
+        "comment": "h on the grid: Shepard-normalised where the kernel support is full, the SPH "
+                   "depth summation where it is truncated (fronts); u, b and tracers are "
+                   "Shepard-normalised; dry grid points are missing.",
     }
     attrs.update(extra or {})
     return attrs
@@ -58,6 +59,7 @@ def write_result(result, out_dir, error=None):
         "key": scene.key(), "scenario": scene.scenario, "case": scene.name,
         "status": "failed" if error else result.status, "error": error,
         "parameters": json.loads(scene.canonical_json()), "terms": list(result.terms),
+        "compare": scene.compare.model_dump(mode="json"),
         "times": times.tolist(), "diagnostics": result.diagnostics,
         "files": {k: str(pathlib.Path(v).name) for k, v in paths.items()},
     }

@@ -533,9 +533,9 @@ def build_reports(profile="default", data_dir="data", out_dir="reports", *,
         if not scenarios_dir.is_dir():
             scenarios_dir = pathlib.Path(__file__).resolve().parents[2] / "scenarios"
     profile_name = profile if isinstance(profile, str) else str(profile.get("name", "custom"))
-    spec = PROFILES[profile] if isinstance(profile, str) else profile
     if isinstance(profile, str) and profile not in PROFILES:
         raise ValueError(f"unknown profile {profile!r}; profiles: {', '.join(PROFILES)}")
+    spec = PROFILES[profile] if isinstance(profile, str) else profile
     log(f"report profile {profile_name}: {spec.get('description', '')}")
 
     peers_csv = copy_reference(data_dir)

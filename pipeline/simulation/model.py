@@ -17,6 +17,7 @@ import numpy as np
 from ..scenario.fields import evaluate, initial_tracer, initial_water
 from ..sph.bed import add_bed_slope, bed_at_particles
 from ..sph.density import summation_density
+from ..sph.kernels import lattice_sum
 from ..sph.integrate import drift, kick, kick_scalar, kick_with_friction, stable_dt
 from ..sph.momentum import internal_acceleration
 from ..sph.neighbours import allocate_cells, build_cells, cell_max_h
@@ -91,6 +92,7 @@ class Model:
     newton_tol: float
     newton_max_iter: int = 50
     diffusion_scheme: str = "explicit"
+    lattice_sum: float = 1.0
     work: dict = field(default_factory=dict)
     rkl2_stage_count: int = 0
     terms: list = field(default_factory=list)
@@ -131,7 +133,8 @@ class Model:
         cell_of = cells[0]
         build_cells(p.x, n_all, self.x_lo, self.cw, *cells[:4])
         it = summation_density(n, p.x, p.m, p.rho, p.h, p.beta, p.h0, p.rho0, p.h_cap, p.capped,
-                               *cells, self.cw, self.newton_tol, self.newton_max_iter)
+                               *cells, self.cw, self.newton_tol, self.newton_max_iter,
+                               self.lattice_sum)
         self.newton_iterations = max(self.newton_iterations, it)
         sync_ghosts(n, p.ng, p.src, p.rho, p.h, p.beta)
         cell_max_h(n_all, p.h, cell_of, cells[4])
@@ -305,6 +308,7 @@ def build_model(scene):
         bottom=dict(x0=float(xb[0]), dx=dx_b, h=h_b, b=b_bp, n=n_bp), wall_x=wall_x,
         wall_normal=wall_normal, cells=allocate_cells(cap, ncell), x_lo=x_lo, cw=cw,
         newton_tol=float(num.newton_tol), terms=terms, diffusion_scheme=num.diffusion,
+        lattice_sum=lattice_sum(float(num.h_factor)),
         work={k: np.zeros(cap) for k in ("y0", "y1", "y2", "yn", "ly0", "ly1")},
     )
     if use_bed:

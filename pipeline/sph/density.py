@@ -8,7 +8,10 @@ derivative f'(rho) = 1 - s/rho + beta_i, each update clamped to [rho/2, 2 rho]
 
     beta_i = -(1 / (d_m rho_i)) sum_j m_j r_ij dW(r_ij, h_i)/dr
 
-is 1 on a uniform lattice. Where h would exceed ``h_cap_i`` (a drying front, MODEL.md
+is 1 on a uniform lattice. Both sums are divided by ``lattice_sum`` (S of
+``kernels.lattice_sum``: 1.00347 for h = 1.3 dx), so the depth of uniform water on the initial
+lattice is exact instead of 0.35 % high (going past the paper: it removed the 0.34 % error of
+the Stoker middle depth). Where h would exceed ``h_cap_i`` (a drying front, MODEL.md
 section 8) h is held at the cap, rho is the plain sum at that h and beta = 1 (h no
 longer depends on rho, so the grad-h correction vanishes).
 """
@@ -21,7 +24,7 @@ from .kernels import dw_shape, w_shape
 
 @njit(cache=True, nogil=True, parallel=True)
 def summation_density(n, x, m, rho, h, beta, h0, rho0, h_cap, capped,
-                      cell_of, cell_start, cell_count, order, cell_hmax, cw, tol, max_iter):
+                      cell_of, cell_start, cell_count, order, cell_hmax, cw, tol, max_iter, lattice_sum):
     """Solve density, smoothing length and beta of fluid particles ``0..n-1`` in place.
 
     ``rho`` holds the initial guess on entry. Neighbours include ghosts (all particles in
@@ -55,8 +58,8 @@ def summation_density(n, x, m, rho, h, beta, h0, rho0, h_cap, capped,
                     if q < 2.0:
                         s += m[j] * w_shape(q)
                         sr += m[j] * r * dw_shape(q)
-            s *= inv_h            # 1D: W = w_shape / h, dW/dr = dw_shape / h^2
-            sr *= inv_h * inv_h
+            s *= inv_h / lattice_sum            # 1D: W = w_shape / h, dW/dr = dw_shape / h^2
+            sr *= inv_h * inv_h / lattice_sum
             if cap:
                 r_new = s
                 b_i = 1.0

@@ -7,6 +7,7 @@
 """
 import math
 
+import numpy as np
 from numba import njit
 
 _A2D = 15.0 / (7.0 * math.pi)
@@ -64,3 +65,17 @@ def dw_shape(q):
         return -2.0 * q + 1.5 * q * q
     t = 2.0 - q
     return -0.5 * t * t
+
+
+def lattice_sum(h_factor, dim=1):
+    """S = sum_k dx W(k dx, h) over an infinite lattice with h = h_factor dx (1D).
+
+    The cubic spline is a partition of unity on a lattice only for h/dx = 1 or 2: at the
+    paper's 1.3, S = 1.00347, so the summation density of uniform water reads 0.35 % deep.
+    ``density.summation_density`` divides by S (the density of the initial lattice is then
+    exact while the mass stays rho0 dx).
+    """
+    if dim != 1:
+        raise NotImplementedError("lattice_sum is 1D for now")
+    k = np.arange(-int(2 * h_factor) - 2, int(2 * h_factor) + 3)
+    return float(sum(w_shape(abs(kk) / h_factor) for kk in k) / h_factor)

@@ -424,6 +424,11 @@ def _fan_out(client, todo: dict, out: Path, threads: int, show: bool, plan: _Pla
 
     from distributed import as_completed
 
+    from pipeline.simulation.warmup import compile_kernels
+
+    # Load the kernels from numba's cache in every worker before any run starts, so a
+    # run's wall time is its own and not the first call's loading (0.6-3 s).
+    client.run(compile_kernels)
     tag = uuid.uuid4().hex[:8]
     futures = {}
     for key, spec in todo.items():
