@@ -19,8 +19,8 @@ from ..sph.bed import add_bed_slope, bed_at_particles
 from ..sph.density import summation_density
 from ..sph.kernels import lattice_sum
 from ..sph.integrate import drift, kick, kick_scalar, kick_with_friction, stable_dt
-from ..sph.momentum import internal_acceleration
-from ..sph.neighbours import allocate_cells, build_cells, cell_max_h
+from ..sph.momentum import gather_pair_fields, internal_acceleration, pair_coefficients
+from ..sph.neighbours import allocate_cells, build_cells, cell_max_h, gather_sorted
 from ..sph.transport import diffusion_rate, rkl2_coefficients, rkl2_stage, rkl2_stages
 from ..sph.walls import make_ghosts, reflect_through_walls, sync_ghost_field, sync_ghosts
 
@@ -52,6 +52,16 @@ class Particles:
     capped: np.ndarray
     acc: np.ndarray
     drho: np.ndarray
+    inv_h: np.ndarray
+    xs: np.ndarray      # xs, ms, vs, rhos, ihs, pcs, css: fields in cell order
+    ms: np.ndarray
+    vs: np.ndarray
+    rhos: np.ndarray
+    ihs: np.ndarray
+    pcs: np.ndarray
+    css: np.ndarray
+    pc: np.ndarray
+    csnd: np.ndarray
     b: np.ndarray
     dbdx: np.ndarray
     nman: np.ndarray
@@ -132,15 +142,22 @@ class Model:
         cells = self.cells
         cell_of = cells[0]
         build_cells(p.x, n_all, self.x_lo, self.cw, *cells[:4])
-        it = summation_density(n, p.x, p.m, p.rho, p.h, p.beta, p.h0, p.rho0, p.h_cap, p.capped,
-                               *cells, self.cw, self.newton_tol, self.newton_max_iter,
+        gather_sorted(n_all, cells[3], p.x, p.xs)
+        gather_sorted(n_all, cells[3], p.m, p.ms)
+        it = summation_density(n, p.x, p.xs, p.ms, p.rho, p.h, p.beta, p.h0, p.rho0, p.h_cap, p.capped,
+                               *cells, self.x_lo, self.cw, self.newton_tol, self.newton_max_iter,
                                self.lattice_sum)
         self.newton_iterations = max(self.newton_iterations, it)
         sync_ghosts(n, p.ng, p.src, p.rho, p.h, p.beta)
         cell_max_h(n_all, p.h, cell_of, cells[4])
         h_max = self.h_max
-        internal_acceleration(n, p.x, p.v, p.m, p.rho, p.h, p.beta, self.g, self.rho_w,
-                              self.eta_visc, self.use_viscosity, *cells, self.cw, h_max, p.acc, p.drho)
+        pair_coefficients(n_all, p.rho, p.h, p.beta, self.g, self.rho_w, p.inv_h, p.pc, p.csnd)
+        gather_pair_fields(n_all, cells[3], p.v, p.rho, p.inv_h, p.pc, p.csnd,
+                           p.vs, p.rhos, p.ihs, p.pcs, p.css)
+        internal_acceleration(n, p.x, p.v, p.rho, p.h, p.inv_h, p.pc, p.csnd, p.xs, p.vs, p.ms,
+                              p.rhos, p.ihs, p.pcs, p.css, self.g, self.rho_w, self.eta_visc,
+                              self.use_viscosity, cells[1], cells[2], cells[4], self.x_lo,
+                              self.cw, h_max, p.acc, p.drho)
         if self.use_bed:
             bt = self.bottom
             bed_at_particles(n, p.x, bt["x0"], bt["dx"], bt["h"], bt["b"], bt["n"],
@@ -154,7 +171,8 @@ class Model:
     def _diffusion_rate(self, k, conc, out, h_max):
         p = self.p
         sync_ghost_field(p.n, p.ng, p.src, conc)
-        diffusion_rate(p.n, p.x, p.m, p.rho, p.h, conc, self.tracer_du[k], *self.cells, self.cw,
+        diffusion_rate(p.n, p.x, p.m, p.rho, p.h, conc, self.tracer_du[k], *self.cells, self.x_lo,
+                       self.cw,
                        h_max, out)
 
     def diffuse_rkl2(self, dt):
@@ -262,7 +280,7 @@ def build_model(scene):
     z = lambda: np.zeros(cap)  # noqa: E731
     p = Particles(
         n=n, x=z(), v=z(), m=z(), rho=z(), h=z(), beta=np.ones(cap), h0=z(), rho0=z(),
-        h_cap=z(), reach=z(), capped=np.zeros(cap, np.bool_), acc=z(), drho=z(), b=z(), dbdx=z(),
+        h_cap=z(), reach=z(), capped=np.zeros(cap, np.bool_), acc=z(), drho=z(), inv_h=z(), xs=z(), ms=z(), vs=z(), rhos=z(), ihs=z(), pcs=z(), css=z(), pc=z(), csnd=z(), b=z(), dbdx=z(),
         nman=z(), src=np.zeros(cap, np.int64), conc=np.zeros((len(names), cap)),
         dcdt=np.zeros((len(names), cap)), ids=np.arange(n, dtype=np.int64),
     )

@@ -19,12 +19,14 @@ import math
 
 from numba import njit, prange
 
-from .kernels import dw_shape, w_shape
+from .kernels import FAST, dw_shape, w_shape
+from .neighbours import cell_range
 
 
-@njit(cache=True, nogil=True, parallel=True)
-def summation_density(n, x, m, rho, h, beta, h0, rho0, h_cap, capped,
-                      cell_of, cell_start, cell_count, order, cell_hmax, cw, tol, max_iter, lattice_sum):
+@njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
+def summation_density(n, x, xs, ms, rho, h, beta, h0, rho0, h_cap, capped,
+                      cell_of, cell_start, cell_count, order, cell_hmax, x_lo, cw, tol, max_iter,
+                      lattice_sum):
     """Solve density, smoothing length and beta of fluid particles ``0..n-1`` in place.
 
     ``rho`` holds the initial guess on entry. Neighbours include ghosts (all particles in
@@ -45,19 +47,18 @@ def summation_density(n, x, m, rho, h, beta, h0, rho0, h_cap, capped,
             cap = hi > h_cap[i]
             if cap:
                 hi = h_cap[i]
-            k = int(math.ceil(2.0 * hi / cw))
-            ci = cell_of[i]
+            c0, c1 = cell_range(xi, 2.0 * hi, x_lo, cw, ncell)
             inv_h = 1.0 / hi
             s = 0.0
             sr = 0.0
-            for c in range(max(0, ci - k), min(ncell - 1, ci + k) + 1):
-                for idx in range(cell_start[c], cell_start[c] + cell_count[c]):
-                    j = order[idx]
-                    r = abs(xi - x[j])
-                    q = r * inv_h
-                    if q < 2.0:
-                        s += m[j] * w_shape(q)
-                        sr += m[j] * r * dw_shape(q)
+            # cells are consecutive in ``order``: one flat loop over cells c0..c1
+            # (xs, ms: positions and masses in cell order, so the loop is sequential)
+            for idx in range(cell_start[c0], cell_start[c1] + cell_count[c1]):
+                r = abs(xi - xs[idx])
+                q = r * inv_h        # shapes vanish for q >= 2: no branch
+                mw = ms[idx]
+                s += mw * w_shape(q)
+                sr += mw * r * dw_shape(q)
             s *= inv_h / lattice_sum            # 1D: W = w_shape / h, dW/dr = dw_shape / h^2
             sr *= inv_h * inv_h / lattice_sum
             if cap:

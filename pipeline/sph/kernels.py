@@ -12,6 +12,10 @@ from numba import njit
 
 _A2D = 15.0 / (7.0 * math.pi)
 
+#: fast-math flags for the pair loops: reassociation and contraction, but not 'nnan'/'ninf',
+#: so a NaN still propagates the IEEE way and the step checks catch it where it started.
+FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
+
 
 @njit(cache=True, nogil=True, inline="always")
 def norm(h, dim):
@@ -47,24 +51,23 @@ def dwdr(r, h, dim):
 
 @njit(cache=True, nogil=True, inline="always")
 def w_shape(q):
-    """Dimensionless shape of W: W(r, h) = norm(h) * w_shape(r / h)."""
-    if q >= 2.0:
-        return 0.0
-    if q < 1.0:
-        return 2.0 / 3.0 - q * q + 0.5 * q * q * q
-    t = 2.0 - q
-    return t * t * t / 6.0
+    """Dimensionless shape of W: W(r, h) = norm(h) * w_shape(r / h).
+
+    Branch-free form: [(2 - q)_+^3 - 4 (1 - q)_+^3] / 6 equals 2/3 - q^2 + q^3/2 on [0, 1)
+    and (2 - q)^3 / 6 on [1, 2) (branches on q mispredict in neighbour loops)."""
+    t2 = max(2.0 - q, 0.0)
+    t1 = max(1.0 - q, 0.0)
+    return (t2 * t2 * t2 - 4.0 * t1 * t1 * t1) * (1.0 / 6.0)
 
 
 @njit(cache=True, nogil=True, inline="always")
 def dw_shape(q):
-    """Dimensionless shape of dW/dr: dW/dr(r, h) = norm(h) / h * dw_shape(r / h)."""
-    if q >= 2.0:
-        return 0.0
-    if q < 1.0:
-        return -2.0 * q + 1.5 * q * q
-    t = 2.0 - q
-    return -0.5 * t * t
+    """Dimensionless shape of dW/dr: dW/dr(r, h) = norm(h) / h * dw_shape(r / h).
+
+    Branch-free: -[(2 - q)_+^2 - 4 (1 - q)_+^2] / 2 (= -2q + 1.5 q^2 on [0, 1))."""
+    t2 = max(2.0 - q, 0.0)
+    t1 = max(1.0 - q, 0.0)
+    return -0.5 * (t2 * t2 - 4.0 * t1 * t1)
 
 
 def lattice_sum(h_factor, dim=1):

@@ -1,7 +1,9 @@
 """Cell-linked neighbour list in 1D (counting sort of particles into cells of width ``cw``).
 
-Neighbours of a particle at x with search radius R lie in cells ``c - k .. c + k`` with
-``k = ceil(R / cw)``; variable smoothing lengths are handled by that k, not by resizing cells.
+Neighbours of a particle at x with search radius R lie in the cells that overlap
+[x - R, x + R] (``cell_range``); variable smoothing lengths are handled by R, not by resizing
+cells, and pair loops skip a cell whose nearest edge is out of reach of both the particle's
+h and the cell's largest h (``cell_gap``, ``cell_max_h``).
 """
 import math
 
@@ -53,3 +55,37 @@ def cell_max_h(n, h, cell_of, cell_hmax):
         c = cell_of[i]
         if h[i] > cell_hmax[c]:
             cell_hmax[c] = h[i]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def cell_range(xi, radius, x_lo, cw, ncell):
+    """First and last cell overlapping [xi - radius, xi + radius] (clamped to the grid)."""
+    c0 = int(math.floor((xi - radius - x_lo) / cw))
+    c1 = int(math.floor((xi + radius - x_lo) / cw))
+    if c0 < 0:
+        c0 = 0
+    if c1 > ncell - 1:
+        c1 = ncell - 1
+    return c0, c1
+
+
+@njit(cache=True, nogil=True, inline="always")
+def cell_gap(xi, c, x_lo, cw, ncell):
+    """Distance from xi to the nearest edge of cell c (0 inside it, and for the two end
+    cells, which also hold any particle clamped into them)."""
+    if c == 0 or c == ncell - 1:
+        return 0.0
+    left = x_lo + c * cw
+    if xi < left:
+        return left - xi
+    right = left + cw
+    if xi > right:
+        return xi - right
+    return 0.0
+
+
+@njit(cache=True, nogil=True)
+def gather_sorted(n_all, order, src, dst):
+    """dst[idx] = src[order[idx]]: a field in cell order, for sequential pair loops."""
+    for idx in range(n_all):
+        dst[idx] = src[order[idx]]

@@ -13,22 +13,21 @@ import math
 from numba import njit, prange
 
 from .kernels import dwdr
+from .neighbours import cell_gap, cell_range
 
 
 @njit(cache=True, nogil=True, parallel=True)
 def diffusion_rate(n, x, m, rho, h, conc, du, cell_of, cell_start, cell_count, order,
-                   cell_hmax, cw, h_max, dcdt):
+                   cell_hmax, x_lo, cw, h_max, dcdt):
     """Write DC/Dt of one tracer (concentration ``conc``, uniform ``du``) into ``dcdt``."""
     ncell = cell_count.shape[0]
-    k = int(math.ceil(2.0 * h_max / cw))
     for i in prange(n):
         xi = x[i]
-        ci = cell_of[i]
         ki = rho[i] * du
         s = 0.0
-        for c in range(max(0, ci - k), min(ncell - 1, ci + k) + 1):
-            gap = (abs(c - ci) - 1) * cw
-            if gap > 0.0 and gap >= 2.0 * max(h[i], cell_hmax[c]):
+        c0, c1 = cell_range(xi, 2.0 * max(h[i], h_max), x_lo, cw, ncell)
+        for c in range(c0, c1 + 1):
+            if cell_gap(xi, c, x_lo, cw, ncell) >= 2.0 * max(h[i], cell_hmax[c]):
                 continue
             for idx in range(cell_start[c], cell_start[c] + cell_count[c]):
                 j = order[idx]
