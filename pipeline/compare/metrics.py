@@ -506,9 +506,22 @@ def run_metrics(run_dir, scene=None, *, exact=..., reach_margin=None) -> dict:
             _ritter_metrics(rec, run, i, float(t), params, g)
         elif exact == "stoker":
             _stoker_metrics(rec, run, i, float(t), params, g, margin)
+        elif exact == "lake_at_rest":
+            _lake_metrics(rec, run, i)
         rec["run_dir"] = str(run.path)
         out[float(t)] = rec
     return out
+
+
+def _lake_metrics(rec: dict, run: Run, i: int) -> None:
+    """Lake at rest: the exact solution is the initial state (u = 0, eta = eta at t = 0).
+    ``max_u`` (m/s) over the particles, ``eta_dev`` the largest change of the particles'
+    free surface since t = 0 (m), ``linf_u`` / ``linf_eta`` the same on the grid."""
+    part, grid = run.particles, run.grid
+    rec["max_u"] = float(np.nanmax(np.abs(part["u"][:, i])))
+    rec["eta_dev"] = float(np.nanmax(np.abs(part["eta"][:, i] - part["eta"][:, 0])))
+    rec["linf_u"] = float(np.nanmax(np.abs(grid["u"][i])))
+    rec["linf_eta"] = float(np.nanmax(np.abs(grid["eta"][i] - grid["eta"][0])))
 
 
 def metrics_table(run_dirs: Iterable, scenes: Mapping | None = None) -> pd.DataFrame:

@@ -102,6 +102,7 @@ _CASE_COLUMNS = ["t", "dx", "n_particles", "steps", "wall_s", "l1_h", "l2_h", "l
 _RITTER_COLUMNS = ["t", "dx", "front_exact", "front_particle", "front_err_particle",
                    "front_err_particle_dx", "front_grid", "front_err_grid",
                    "front_err_grid_dx", "c_exact_kept"]
+_LAKE_COLUMNS = ["t", "dx", "max_u", "linf_u", "eta_dev", "linf_eta"]
 _STOKER_COLUMNS = ["t", "dx", "h_m_exact", "h_m", "h_m_rel_err", "shock_exact", "shock_x",
                    "shock_err", "shock_err_dx", "contact_exact", "contact_x", "contact_err",
                    "contact_err_dx", "exact_applies_c", "reach_lo", "reach_hi"]
@@ -303,6 +304,11 @@ def _case_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, profile_name: 
         f"<li><code>{html.escape(t.strip())}</code></li>" for t in terms.split(",") if t.strip())
         + "</ul>")
     parts.append("<h2>Errors and diagnostics</h2>" + _table(df, _CASE_COLUMNS))
+    if exact == "lake_at_rest":
+        parts.append("<h2>Lake at rest: the exact solution is the initial state</h2>"
+                     "<p>max_u: largest particle speed (m/s); linf_u: on the grid; eta_dev: "
+                     "largest change of a particle's free surface since t = 0 (m); linf_eta: "
+                     "on the grid.</p>" + _table(df, _LAKE_COLUMNS))
     if exact == "ritter":
         parts.append("<h2>Wet/dry front against the exact front x0 + 2 c0 t</h2>"
                      + _table(df, _RITTER_COLUMNS))
@@ -462,6 +468,14 @@ def _case_lines(h: dict) -> list[str]:
         lines += ["No finished run.", ""]
         return lines
     for r in h["records"]:
+        if h["exact"] == "lake_at_rest":
+            lines.append(
+                f"- t = {_f(r['t'], 'g')} s, dx = {_f(r['dx'], 'g')} m: max |u| particles "
+                f"{_f(r.get('max_u'))} m/s, grid {_f(r.get('linf_u'))} m/s; free-surface change "
+                f"since t = 0: particles {_f(r.get('eta_dev'))} m, grid {_f(r.get('linf_eta'))} m; "
+                f"{_f(r.get('n_particles'), 'g')} particles, {_f(r.get('steps'), 'g')} steps, "
+                f"wall {_f(r.get('wall_s'))} s")
+            continue
         s = (f"- t = {_f(r['t'], 'g')} s, dx = {_f(r['dx'], 'g')} m: L1 h = {_f(r.get('l1_h'))}, "
              f"L1 u = {_f(r.get('l1_u'))}, L1 C = {_f(r.get('l1_c'))}"
              + ("" if r.get("exact_applies_c", True) else " (Du > 0: exact Du = 0 only a guide)"))

@@ -49,15 +49,15 @@ PROFILES: dict[str, dict[str, Any]] = {
     "default": {
         "description": (
             "Every case of case5_dambreak at the paper resolution (dry bed dx = 0.5 m, wet "
-            "beds dx = 1 m), the dry-bed resolution sweep `dx` (0.5, 0.25, 0.125 m) and the "
-            "wet-bed sweep `dx_wet` (2, 1, 0.5 m) for the Du = 0 case only (Du = 100 is "
-            "held back by the diffusion time-step limit and runs at the paper resolution "
-            "only)."),
+            "beds dx = 1 m), the dry-bed resolution sweep `dx` (0.5, 0.25, 0.125 m), the "
+            "wet-bed sweep `dx_wet` (2, 1, 0.5 m) for Du = 0 and Du = 100 (RKL2 diffusion), "
+            "and the lake at rest over a bump (100 gravity-wave crossings)."),
         "scenarios": {
             "case5_dambreak": {
                 "cases": {"dry_bed": {}, "wet_bed": {}, "wet_bed_du100": {}},
-                "sweeps": {"dx": {"cases": None}, "dx_wet": {"cases": ["wet_bed"]}},
+                "sweeps": {"dx": {"cases": None}, "dx_wet": {"cases": None}},
             },
+            "lake_at_rest": {"cases": {"bump": {}}, "sweeps": {}},
         },
     },
     "full": {
