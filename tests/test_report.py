@@ -142,7 +142,8 @@ def test_profiles_are_data():
     assert {"quick", "default", "full"} <= set(PROFILES)
     default = PROFILES["default"]["scenarios"]["case5_dambreak"]
     assert set(default["cases"]) == set(CASES)
-    assert default["sweeps"]["dx_wet"]["cases"] == ["wet_bed"]
+    assert default["sweeps"]["dx_wet"]["cases"] is None        # Du = 0 and Du = 100 (RKL2)
+    assert "bump" in PROFILES["default"]["scenarios"]["lake_at_rest"]["cases"]
     jobs = report_runs.plan_jobs("default", pathlib.Path(__file__).resolve().parents[1] / "scenarios")
     kinds = [(j.kind, j.name) for j in jobs]
     assert ("sweep", "dx") in kinds and ("sweep", "dx_wet") in kinds
