@@ -90,8 +90,9 @@ class _Normalise(ast.NodeTransformer):
     * ``a if c else b`` becomes ``where(c, a, b)``.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, variables: frozenset[str] = VARIABLES) -> None:
         self.names: set[str] = set()
+        self.variables = variables
 
     def generic_visit(self, node: ast.AST) -> ast.AST:  # anything not listed below
         raise FormulaError(f"{type(node).__name__} is not allowed in a formula; {_allowed_text()}")
@@ -109,7 +110,7 @@ class _Normalise(ast.NodeTransformer):
         raise FormulaError(f"constant {v!r} is not allowed in a formula (numbers only)")
 
     def visit_Name(self, node: ast.Name) -> ast.AST:
-        if node.id in VARIABLES or node.id in CONSTANTS:
+        if node.id in self.variables or node.id in CONSTANTS:
             self.names.add(node.id)
             return node
         if node.id in FUNCTIONS:
@@ -183,7 +184,7 @@ class _Normalise(ast.NodeTransformer):
 
 
 @lru_cache(maxsize=1024)
-def _compile(expr: str) -> tuple[str, frozenset[str]]:
+def _compile(expr: str, variables: frozenset[str] = VARIABLES) -> tuple[str, frozenset[str]]:
     """Return (numexpr text, names used) for a formula, or raise FormulaError."""
     if not isinstance(expr, str):
         raise FormulaError(f"a formula must be a string, got {type(expr).__name__}")
@@ -195,7 +196,7 @@ def _compile(expr: str) -> tuple[str, frozenset[str]]:
         tree = ast.parse(expr.strip(), mode="eval")
     except SyntaxError as exc:
         raise FormulaError(f"formula is not a valid expression: {exc.msg}") from None
-    norm = _Normalise()
+    norm = _Normalise(variables)
     tree = norm.visit(tree)
     ast.fix_missing_locations(tree)
     text = ast.unparse(tree)
@@ -342,3 +343,47 @@ def initial_tracer(scene: "Scene", name: str, x: Any) -> np.ndarray:
         if m.any():
             c[m] = evaluate(region.value, xa[m])
     return c
+
+
+# --------------------------------------------------------------------------- time series
+
+TIME_VARIABLES: frozenset[str] = frozenset({"t"})
+
+
+def _is_time_table(spec: Any) -> bool:
+    if isinstance(spec, Mapping):
+        return set(spec) == {"t", "value"}
+    return hasattr(spec, "t") and hasattr(spec, "value")
+
+
+def check_time_formula(expr: str) -> str:
+    """Check a formula in ``t`` (a boundary time series); return it unchanged."""
+    text, names = _compile(expr, TIME_VARIABLES)
+    evaluate_time(expr, np.linspace(0.0, 1.0, 3))
+    return expr
+
+
+def evaluate_time(spec: Any, t: Any) -> np.ndarray:
+    """Evaluate a boundary time series at times ``t`` (s): a number, a formula in ``t``
+    (e.g. ``"where(t % 10 < 3, 1.0, 0.0)"``, numexpr after the allow-list check) or a table
+    ``{t = [...], value = [...]}`` (linear, constant beyond the ends)."""
+    ta = np.asarray(t, dtype=np.float64)
+    if isinstance(spec, bool):
+        raise FormulaError("a time series must be a number, a formula in t or a table")
+    if isinstance(spec, (int, float, np.integer, np.floating)):
+        return np.full(ta.shape, float(spec))
+    if isinstance(spec, str):
+        text, names = _compile(spec, TIME_VARIABLES)
+        local = {k: v for k, v in {"t": ta, **CONSTANTS}.items() if k in names}
+        try:
+            with np.errstate(all="ignore"):
+                out = numexpr.evaluate(text, local_dict=local, global_dict={})
+        except Exception as exc:
+            raise FormulaError(f"formula {spec!r} cannot be evaluated: {exc}") from None
+        return np.array(np.broadcast_to(out, ta.shape), dtype=np.float64)
+    if _is_time_table(spec):
+        tt = np.asarray(spec["t"] if isinstance(spec, Mapping) else spec.t, dtype=np.float64)
+        tv = np.asarray(spec["value"] if isinstance(spec, Mapping) else spec.value, dtype=np.float64)
+        return np.interp(ta, tt, tv)
+    raise FormulaError("a time series must be a number, a formula in t or a table "
+                       "{t = [...], value = [...]}")

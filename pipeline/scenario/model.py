@@ -135,9 +135,10 @@ Finite = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 Positive = Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Strict(), Field(ge=0, allow_inf_nan=False)]
 
-#: Boundary kinds. Only walls for now; open boundaries (inflow/outflow) extend this.
-BoundaryKind = Literal["wall"]
-BOUNDARY_KINDS: tuple[str, ...] = ("wall",)
+#: Boundary kinds: a wall (mirror particles) or an open section (buffer particles whose
+#: state comes from the Riemann invariants, MODEL.md section 7).
+BoundaryKind = Literal["wall", "inflow", "outflow"]
+BOUNDARY_KINDS: tuple[str, ...] = ("wall", "inflow", "outflow")
 
 #: Names a tracer may not take (output variables and coordinates).
 RESERVED_NAMES = frozenset({"h", "u", "v", "b", "eta", "x", "y", "time", "manning_n"})
@@ -222,6 +223,74 @@ FieldSpec = Annotated[
         ),
     ),
 ]
+
+
+class TimeTable(_Model):
+    """Piecewise-linear time series: ``t`` strictly increasing (s), ``value`` at those times."""
+
+    t: tuple[Finite, ...] = Field(min_length=2)
+    value: tuple[Finite, ...] = Field(min_length=2)
+
+    @model_validator(mode="after")
+    def _check(self) -> "TimeTable":
+        if len(self.t) != len(self.value):
+            raise SceneIssues([((), {"t": list(self.t), "value": list(self.value)},
+                                "t and value need the same length")])
+        if any(b <= a for a, b in zip(self.t, self.t[1:])):
+            raise SceneIssues([(("t",), list(self.t), "must be strictly increasing")])
+        return self
+
+
+def _check_time_formula(v: str) -> str:
+    _fields.check_time_formula(v)
+    return v
+
+
+def _series_tag(v: Any) -> str | None:
+    if isinstance(v, bool):
+        return None
+    if isinstance(v, (int, float)):
+        return "<number>"
+    if isinstance(v, str):
+        return "<formula>"
+    if isinstance(v, (dict, TimeTable)):
+        return "<table>"
+    return None
+
+
+#: A boundary value in time: a number, a formula in t, or a table {t = [...], value = [...]}.
+TimeSeries = Annotated[
+    Union[
+        Annotated[Finite, Tag("<number>")],
+        Annotated[Annotated[str, Strict(), AfterValidator(_check_time_formula)], Tag("<formula>")],
+        Annotated[TimeTable, Tag("<table>")],
+    ],
+    Discriminator(
+        _series_tag,
+        custom_error_type="time_series",
+        custom_error_message=("Input should be a number, a formula string in t, or a table "
+                              "{t = [...], value = [...]}"),
+    ),
+]
+
+
+class OpenBoundary(_Model):
+    """What an open section imposes (MODEL.md section 7). Velocities and discharges are
+    along +x. Inflow, subcritical: ``velocity`` or ``discharge`` (depth from the outgoing
+    Riemann invariant); inflow, supercritical: ``depth`` too. Outflow, subcritical:
+    ``depth`` (velocity from the invariant); outflow, supercritical: nothing. A choice the
+    local regime cannot accept is reported once per run as a warning (see README)."""
+
+    velocity: Optional[TimeSeries] = None
+    discharge: Optional[TimeSeries] = None
+    depth: Optional[TimeSeries] = None
+    tracer: dict[str, TimeSeries] = {}
+    buffer_layers: Annotated[int, Strict(), Field(ge=2, le=50)] = 4
+
+
+class Boundaries(_Model):
+    left: Optional[OpenBoundary] = None
+    right: Optional[OpenBoundary] = None
 
 
 # --------------------------------------------------------------------------- sections
@@ -403,6 +472,7 @@ class Scene(_Model):
     numerics: Numerics
     output: Output
     compare: Compare = Compare()
+    boundary: Boundaries = Boundaries()
 
     _source: Optional[str] = PrivateAttr(default=None)
 
@@ -443,6 +513,43 @@ class Scene(_Model):
                     continue
                 _check_spec(r.value, loc + ("value",), *r.x, issues, minimum=0.0,
                             what="concentration")
+        for side in ("left", "right"):
+            kind = getattr(self.domain, side)
+            ob = getattr(self.boundary, side)
+            loc = ("boundary", side)
+            if kind == "wall":
+                if ob is not None:
+                    issues.append((loc, "...", f"domain.{side} is a wall: an open-boundary table "
+                                   f"[case.boundary.{side}] needs domain.{side} = \"inflow\" or "
+                                   f"\"outflow\""))
+                continue
+            if ob is None:
+                issues.append((loc, None, f"domain.{side} = {kind!r} needs a [case.boundary.{side}] "
+                               "table saying what it imposes"))
+                continue
+            if kind == "inflow":
+                if ob.velocity is None and ob.discharge is None:
+                    issues.append((loc, "...", "an inflow imposes velocity or discharge (and depth "
+                                   "too where it is supercritical)"))
+                if ob.velocity is not None and ob.discharge is not None:
+                    issues.append((loc + ("discharge",), ob.discharge,
+                                   "give velocity or discharge, not both"))
+                missing = [k for k in self.tracer if k not in ob.tracer]
+                if missing:
+                    issues.append((loc + ("tracer",), dict(ob.tracer),
+                                   f"an inflow needs the concentration of every tracer entering "
+                                   f"(missing: {', '.join(missing)})"))
+            else:
+                if ob.velocity is not None or ob.discharge is not None:
+                    issues.append((loc, "...", "an outflow imposes its depth (subcritical) or "
+                                   "nothing (supercritical), never a velocity or discharge"))
+                if ob.tracer:
+                    issues.append((loc + ("tracer",), dict(ob.tracer),
+                                   "an outflow takes the concentration of the water leaving"))
+            unknown = [k for k in ob.tracer if k not in self.tracer]
+            if unknown:
+                issues.append((loc + ("tracer",), dict(ob.tracer),
+                               f"unknown tracer(s) {', '.join(unknown)}"))
         if issues:
             raise SceneIssues(issues)
         return self
