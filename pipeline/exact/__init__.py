@@ -20,3 +20,28 @@ __all__ = [
     "stoker_state",
     "stoker_tracer",
 ]
+from .advection import half_line_slug, ogata_banks, peclet, tophat, unit_step
+from .bump import (
+    CHANNEL_LENGTH,
+    bump_bed,
+    critical_depth,
+    goutal_maurel,
+    goutal_maurel_jump,
+    pulsed_tracer,
+    travel_time,
+)
+
+__all__ += [
+    "half_line_slug",
+    "ogata_banks",
+    "peclet",
+    "tophat",
+    "unit_step",
+    "CHANNEL_LENGTH",
+    "bump_bed",
+    "critical_depth",
+    "goutal_maurel",
+    "goutal_maurel_jump",
+    "pulsed_tracer",
+    "travel_time",
+]

@@ -50,7 +50,7 @@ def write_result(result, out_dir, error=None):
     attrs = _attrs(result, {"error": error} if error else None)
     if len(times):
         pf = {k: result.particle_array(k) for k in result.particles}
-        paths["particles"] = write_particles(d / f"particles{suffix}", time=times, ids=result.ids,
+        paths["particles"] = write_particles(d / f"particles{suffix}", time=times, ids=result.all_ids,
                                              fields=pf, attrs=attrs)
         gf = {k: result.grid_array(k) for k in result.grid}
         paths["grid"] = write_grid(d / f"grid{suffix}", time=times, x=result.grid_x, fields=gf,

@@ -5,10 +5,12 @@ from numba import njit
 
 
 @njit(cache=True, nogil=True)
-def first_bad_particle(n, x, v, rho):
+def first_bad_particle(n, kind, x, v, rho):
     """Index of the first fluid particle with a non-finite position, velocity or density,
     or a non-positive density; -1 when all are healthy. Returns (index, code)."""
     for i in range(n):
+        if kind[i] < 0:
+            continue
         if not (math.isfinite(x[i]) and math.isfinite(v[i])):
             return i, 1
         if not math.isfinite(rho[i]):
@@ -19,10 +21,10 @@ def first_bad_particle(n, x, v, rho):
 
 
 @njit(cache=True, nogil=True)
-def first_bad_concentration(n, c):
+def first_bad_concentration(n, kind, c):
     """Index of the first non-finite concentration, or -1."""
     for i in range(n):
-        if not math.isfinite(c[i]):
+        if kind[i] >= 0 and not math.isfinite(c[i]):
             return i
     return -1
 

@@ -32,13 +32,17 @@ TERM_FRICTION = "manning_friction_semi_implicit"
 TERM_ADVECTION = "tracer_advection"
 TERM_DIFFUSION = "tracer_diffusion"
 TERM_WALLS = "wall_mirror_particles"
+TERM_OPEN = "open_boundaries_riemann"
 
 
 @dataclass
 class Particles:
-    """Structure-of-arrays particle state; fluid in ``0..n-1``, ghosts in ``n..n+ng-1``."""
+    """Structure-of-arrays particle state. Active particles in ``0..n-1`` with ``kind``
+    0 = fluid, 1/2 = buffer of the left/right open section, -1 = inactive (mass 0, removed
+    at the next compaction); ghosts (wall mirrors) in ``n..n+ng-1``."""
 
     n: int
+    kind: np.ndarray
     x: np.ndarray
     v: np.ndarray
     m: np.ndarray
@@ -106,18 +110,31 @@ class Model:
     work: dict = field(default_factory=dict)
     rkl2_stage_count: int = 0
     terms: list = field(default_factory=list)
+    open: object = None
+    next_id: int = 0
+    n_inactive: int = 0
     newton_iterations: int = 0
     wall_reflections: int = 0
 
     # ---- derived quantities -------------------------------------------------
+    def fluid(self):
+        """Boolean mask of the fluid particles among the active ones."""
+        return self.p.kind[: self.p.n] == 0
+
     def depth(self):
         """Water depth d = rho / rho_w of the fluid particles."""
-        return self.p.rho[: self.p.n] / self.rho_w
+        return self.p.rho[: self.p.n][self.fluid()] / self.rho_w
 
     def solute_mass(self):
-        """Solute mass of each tracer, sum_i m_i C_i / rho_w (kg per metre of width in 1D)."""
+        """Solute mass of each tracer in the domain, sum_i m_i C_i / rho_w over the fluid
+        (kg per metre of width in 1D)."""
         n = self.p.n
-        return (self.p.conc[:, :n] * self.p.m[:n]).sum(axis=1) / self.rho_w
+        f = self.fluid()
+        return (self.p.conc[:, :n][:, f] * self.p.m[:n][f]).sum(axis=1) / self.rho_w
+
+    def water_volume(self):
+        n = self.p.n
+        return float(self.p.m[:n][self.fluid()].sum() / self.rho_w)
 
     @property
     def du_max(self):
@@ -127,14 +144,105 @@ class Model:
     def h_max(self):
         return float(self.p.h[: self.p.n + self.p.ng].max())
 
+    # ---- particle storage: keep capacity, compact when needed ---------------------
+    @property
+    def capacity(self):
+        return self.p.x.shape[0]
+
+    def _grow(self, new_cap):
+        p = self.p
+        cap = self.capacity
+        for name, val in vars(p).items():
+            if isinstance(val, np.ndarray) and val.shape[-1] == cap:
+                shape = val.shape[:-1] + (new_cap,)
+                new = np.zeros(shape, val.dtype)
+                new[..., :cap] = val
+                setattr(p, name, new)
+        p.beta[cap:] = 1.0
+        cell_of, cell_start, cell_count, order, cell_hmax = self.cells
+        self.cells = (np.zeros(new_cap, np.int64), cell_start, cell_count,
+                      np.zeros(new_cap, np.int64), cell_hmax)
+        self.work = {k: np.zeros(new_cap) for k in self.work}
+
+    def ensure_room(self, k=1):
+        """Room for k more active particles plus the ghosts of the walls."""
+        need = self.p.n + k + max(64, self.p.n * self.wall_x.size)
+        if need > self.capacity:
+            self.compact()
+            need = self.p.n + k + max(64, self.p.n * self.wall_x.size)
+            if need > self.capacity:
+                self._grow(int(1.5 * need))
+
+    def new_id(self):
+        self.next_id += 1
+        return self.next_id - 1
+
+    def add_particle(self, x, v, rho, conc, kind):
+        """Append an active particle (a buffer particle: mass rho dx0, h = h0)."""
+        self.ensure_room(1)
+        p = self.p
+        i = p.n
+        p.n += 1
+        p.kind[i] = kind
+        p.x[i] = x
+        p.v[i] = v
+        p.rho[i] = rho
+        p.rho0[i] = rho
+        p.m[i] = rho * self.dx0
+        p.h0[i] = self.scene.numerics.h_factor * self.dx0
+        p.h[i] = p.h0[i]
+        p.h_cap[i] = self.scene.numerics.h_max_factor * p.h0[i]
+        p.reach[i] = 2.0 * p.h_cap[i]
+        p.beta[i] = 1.0
+        p.conc[:, i] = conc
+        p.dcdt[:, i] = 0.0
+        p.drho[i] = 0.0
+        p.acc[i] = 0.0
+        p.ids[i] = -1
+        if not np.isnan(self.friction_n_const):
+            p.nman[i] = self.friction_n_const
+        return i
+
+    def deactivate(self, i):
+        """Remove particle i from the run (mass 0; compacted away later)."""
+        p = self.p
+        p.kind[i] = -1
+        p.m[i] = 0.0
+        p.rho[i] = 1.0
+        p.v[i] = 0.0
+        self.n_inactive += 1
+
+    def compact(self):
+        """Drop inactive particles, keeping the order of the others."""
+        p = self.p
+        n = p.n
+        keep = np.nonzero(p.kind[:n] >= 0)[0]
+        k = keep.size
+        if k == n:
+            return
+        for name, val in vars(p).items():
+            if isinstance(val, np.ndarray) and val.shape[-1] == self.capacity:
+                val[..., :k] = val[..., keep]
+        p.n = k
+        self.n_inactive = 0
+
+    def compact_if_needed(self):
+        if self.n_inactive > max(16, self.p.n // 10):
+            self.compact()
+
+    def n_fluid(self):
+        return int(np.count_nonzero(self.p.kind[: self.p.n] == 0))
+
     # ---- the state at new positions -----------------------------------------
     def update(self):
         """Density, h, beta, bed values and all rates at the current positions."""
         p = self.p
         n = p.n
         if self.wall_x.size:
-            self.wall_reflections += reflect_through_walls(n, p.x, p.v, self.wall_x, self.wall_normal)
-            ng = make_ghosts(n, p.x, p.v, p.m, p.reach, self.wall_x, self.wall_normal, p.src)
+            self.ensure_room(0)
+            self.wall_reflections += reflect_through_walls(n, p.kind, p.x, p.v, self.wall_x,
+                                                          self.wall_normal)
+            ng = make_ghosts(n, p.kind, p.x, p.v, p.m, p.reach, self.wall_x, self.wall_normal, p.src)
             if ng < 0:
                 raise RuntimeError("ghost particle storage exhausted")
             p.ng = ng
@@ -144,7 +252,7 @@ class Model:
         build_cells(p.x, n_all, self.x_lo, self.cw, *cells[:4])
         gather_sorted(n_all, cells[3], p.x, p.xs)
         gather_sorted(n_all, cells[3], p.m, p.ms)
-        it = summation_density(n, p.x, p.xs, p.ms, p.rho, p.h, p.beta, p.h0, p.rho0, p.h_cap, p.capped,
+        it = summation_density(n, p.kind, p.x, p.xs, p.ms, p.rho, p.h, p.beta, p.h0, p.rho0, p.h_cap, p.capped,
                                *cells, self.x_lo, self.cw, self.newton_tol, self.newton_max_iter,
                                self.lattice_sum)
         self.newton_iterations = max(self.newton_iterations, it)
@@ -154,7 +262,7 @@ class Model:
         pair_coefficients(n_all, p.rho, p.h, p.beta, self.g, self.rho_w, p.inv_h, p.pc, p.csnd)
         gather_pair_fields(n_all, cells[3], p.v, p.rho, p.inv_h, p.pc, p.csnd,
                            p.vs, p.rhos, p.ihs, p.pcs, p.css)
-        internal_acceleration(n, p.x, p.v, p.rho, p.h, p.inv_h, p.pc, p.csnd, p.xs, p.vs, p.ms,
+        internal_acceleration(n, p.kind, p.x, p.v, p.rho, p.h, p.inv_h, p.pc, p.csnd, p.xs, p.vs, p.ms,
                               p.rhos, p.ihs, p.pcs, p.css, self.g, self.rho_w, self.eta_visc,
                               self.use_viscosity, cells[1], cells[2], cells[4], self.x_lo,
                               self.cw, h_max, p.acc, p.drho)
@@ -171,7 +279,7 @@ class Model:
     def _diffusion_rate(self, k, conc, out, h_max):
         p = self.p
         sync_ghost_field(p.n, p.ng, p.src, conc)
-        diffusion_rate(p.n, p.x, p.m, p.rho, p.h, conc, self.tracer_du[k], *self.cells, self.x_lo,
+        diffusion_rate(p.n, p.kind, p.x, p.m, p.rho, p.h, conc, self.tracer_du[k], *self.cells, self.x_lo,
                        self.cw,
                        h_max, out)
 
@@ -194,6 +302,7 @@ class Model:
             ly0 = w["ly0"]
             self._diffusion_rate(k, y0, ly0, h_max)
             y2, y1, yn, ly1 = w["y2"], w["y1"], w["yn"], w["ly1"]
+            mass0 = float(np.dot(p.m[:n] * (p.kind[:n] == 0), y0[:n]))
             y2[:] = y0
             coef = rkl2_coefficients(s)
             rkl2_stage(n, y1, y0, y0, y0, ly0, ly0, 0.0, 0.0, coef[0][2], 0.0, dt)
@@ -203,19 +312,26 @@ class Model:
                 rkl2_stage(n, yn, y1, y2, y0, ly1, ly0, mu, nu, mu_t, gamma_t, dt)
                 y2, y1, yn = y1, yn, y2
             p.conc[k, :n] = y1[:n]
+            if self.open:
+                self.open.diffusive_exchange[k] += (
+                    float(np.dot(p.m[:n] * (p.kind[:n] == 0), y1[:n])) - mass0) / self.rho_w
 
     def half_kick(self, dt):
         """v += dt/2 a (with implicit friction where the scene has any); C += dt/2 DC/Dt."""
         p = self.p
         n = p.n
         if self.use_friction:
-            kick_with_friction(n, p.v, p.acc, 0.5 * dt, self.g, p.nman, p.rho, self.rho_w)
+            kick_with_friction(n, p.kind, p.v, p.acc, 0.5 * dt, self.g, p.nman, p.rho, self.rho_w)
         else:
-            kick(n, p.v, p.acc, 0.5 * dt)
+            kick(n, p.kind, p.v, p.acc, 0.5 * dt)
         if self.diffusion_scheme == "explicit":
             for k in range(len(self.tracer_names)):
                 if self.tracer_du[k] > 0.0:
                     kick_scalar(n, p.conc[k], p.dcdt[k], 0.5 * dt)
+                    if self.open:
+                        # pairs inside the fluid cancel: what is left crossed a section
+                        self.open.diffusive_exchange[k] += (
+                            0.5 * dt * float(np.dot(p.m[:n], p.dcdt[k, :n])) / self.rho_w)
 
     def drift(self, dt):
         """x += dt v."""
@@ -225,7 +341,7 @@ class Model:
         """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du]."""
         p = self.p
         du = self.du_max if self.diffusion_scheme == "explicit" else 0.0
-        return stable_dt(p.n, p.h, p.rho, p.v, self.g, self.rho_w, cfl, du)
+        return stable_dt(p.n, p.kind, p.h, p.rho, p.v, self.g, self.rho_w, cfl, du)
 
 
 def _is_constant(values):
@@ -276,10 +392,11 @@ def build_model(scene):
     wall_normal = np.array([w[1] for w in walls], float)
 
     h0 = num.h_factor * dx
-    cap = n * (1 + len(walls)) + 8
+    n_open = sum(getattr(scene.domain, side) in ("inflow", "outflow") for side in ("left", "right"))
+    cap = 2 * n + n * len(walls) + 64 + 200 * n_open
     z = lambda: np.zeros(cap)  # noqa: E731
     p = Particles(
-        n=n, x=z(), v=z(), m=z(), rho=z(), h=z(), beta=np.ones(cap), h0=z(), rho0=z(),
+        n=n, kind=np.zeros(cap, np.int8), x=z(), v=z(), m=z(), rho=z(), h=z(), beta=np.ones(cap), h0=z(), rho0=z(),
         h_cap=z(), reach=z(), capped=np.zeros(cap, np.bool_), acc=z(), drho=z(), inv_h=z(), xs=z(), ms=z(), vs=z(), rhos=z(), ihs=z(), pcs=z(), css=z(), pc=z(), csnd=z(), b=z(), dbdx=z(),
         nman=z(), src=np.zeros(cap, np.int64), conc=np.zeros((len(names), cap)),
         dcdt=np.zeros((len(names), cap)), ids=np.arange(n, dtype=np.int64),
@@ -329,10 +446,17 @@ def build_model(scene):
         lattice_sum=lattice_sum(float(num.h_factor)),
         work={k: np.zeros(cap) for k in ("y0", "y1", "y2", "yn", "ly0", "ly1")},
     )
+    model.next_id = n
+    from .openbc import OpenBoundaries
+
+    model.open = OpenBoundaries(model, scene)
+    if model.open:
+        model.open.initial_buffers(model)
+        terms.append(TERM_OPEN)
     if use_bed:
         # Lake at rest as the bed is seen by the particles: where a region gives the free
         # surface, set the depth from the bed the solver interpolates, not the formula's.
-        bed_at_particles(n, p.x, model.bottom["x0"], dx_b, h_b, b_bp, n_bp, p.b, p.dbdx, p.nman)
+        bed_at_particles(p.n, p.x, model.bottom["x0"], dx_b, h_b, b_bp, n_bp, p.b, p.dbdx, p.nman)
         if n_const is not None:
             p.nman[:] = n_const
     return model

@@ -34,12 +34,23 @@ class RunResult:
     particles: dict = field(default_factory=dict)   # name -> list of arrays (one per time)
     grid_x: np.ndarray = None
     grid: dict = field(default_factory=dict)        # name -> list of arrays (one per time)
+    record_ids: list = field(default_factory=list)  # fluid particle ids at each output time
     diagnostics: dict = field(default_factory=dict)
     status: str = "running"
 
+    @property
+    def all_ids(self):
+        """Every particle id seen at an output time, sorted."""
+        return np.unique(np.concatenate(self.record_ids)) if self.record_ids else np.zeros(0, int)
+
     def particle_array(self, name):
-        """(n_particles, n_times) array of a particle field."""
-        return np.stack(self.particles[name], axis=1)
+        """(n_ids, n_times) array of a particle field over ``all_ids``; NaN where a particle
+        was not in the domain at that time (open boundaries)."""
+        ids = self.all_ids
+        out = np.full((ids.size, len(self.particles[name])), np.nan)
+        for j, (rid, val) in enumerate(zip(self.record_ids, self.particles[name])):
+            out[np.searchsorted(ids, rid), j] = val
+        return out
 
     def grid_array(self, name):
         """(n_times, n_x) array of a grid field."""
@@ -63,7 +74,7 @@ class Simulation:
         self.step = 0
         self.time = 0.0
         self.result = RunResult(scene=scene, terms=list(self.model.terms),
-                                ids=self.model.p.ids.copy(), grid_x=self.grid_x)
+                                grid_x=self.grid_x)
         self._mass0 = None
 
     # ---- records ---------------------------------------------------------------
@@ -73,13 +84,15 @@ class Simulation:
         n, ng = p.n, p.ng
         res = self.result
         res.times.append(self.time)
-        depth = p.rho[:n] / m.rho_w
-        rec = {"x": p.x[:n].copy(), "u": p.v[:n].copy(), "h": depth.copy(), "b": p.b[:n].copy(),
-               "eta": depth + p.b[:n], "sml": p.h[:n].copy(), "mass": p.m[:n].copy()}
+        f = p.kind[:n] == 0                       # fluid only: buffers are boundary state
+        depth = p.rho[:n][f] / m.rho_w
+        rec = {"x": p.x[:n][f], "u": p.v[:n][f], "h": depth, "b": p.b[:n][f],
+               "eta": depth + p.b[:n][f], "sml": p.h[:n][f], "mass": p.m[:n][f]}
         for k, name in enumerate(m.tracer_names):
-            rec[name] = p.conc[k, :n].copy()
+            rec[name] = p.conc[k, :n][f]
         for k, val in rec.items():
             res.particles.setdefault(k, []).append(val)
+        res.record_ids.append(p.ids[:n][f].copy())
         # Grid: ghosts contribute with their mirrored values.
         src = np.concatenate([np.arange(n), p.src[n:n + ng]])
         sign = np.concatenate([np.ones(n), -np.ones(ng)])
@@ -96,20 +109,28 @@ class Simulation:
         if self._mass0 is None:
             self._mass0 = mass.copy()
         d.setdefault("solute_mass", []).append(mass.tolist())
-        d.setdefault("water_volume", []).append(float(p.m[:n].sum() / m.rho_w))
-        d.setdefault("c_min", []).append([float(p.conc[k, :n].min()) for k in range(len(m.tracer_names))])
-        d.setdefault("c_max", []).append([float(p.conc[k, :n].max()) for k in range(len(m.tracer_names))])
-        d.setdefault("h_capped", []).append(int(p.capped[:n].sum()))
+        d.setdefault("water_volume", []).append(m.water_volume())
+        d.setdefault("c_min", []).append([float(p.conc[k, :n][f].min()) for k in range(len(m.tracer_names))])
+        d.setdefault("c_max", []).append([float(p.conc[k, :n][f].max()) for k in range(len(m.tracer_names))])
+        d.setdefault("h_capped", []).append(int(p.capped[:n][f].sum()))
+        d.setdefault("n_fluid", []).append(int(f.sum()))
+        if m.open:
+            bal = m.open.balance()
+            d.setdefault("boundary_balance", []).append(bal)
+            # mass(t) - mass(0) - inflow + outflow - diffusive exchange: round-off when kept
+            net = sum(np.array(b["solute_in"]) - np.array(b["solute_out"]) for b in bal.values())
+            resid = mass - self._mass0 - net - m.open.diffusive_exchange
+            d.setdefault("solute_balance_residual", []).append(resid.tolist())
 
     # ---- the loop ----------------------------------------------------------------
     def _check(self):
         m = self.model
         p = m.p
-        i, code = first_bad_particle(p.n, p.x, p.v, p.rho)
+        i, code = first_bad_particle(p.n, p.kind, p.x, p.v, p.rho)
         if i >= 0:
             raise SimulationError(CAUSES[code], self.step, self.time, int(p.ids[i]), self.result)
         for k, name in enumerate(m.tracer_names):
-            j = first_bad_concentration(p.n, p.conc[k])
+            j = first_bad_concentration(p.n, p.kind, p.conc[k])
             if j >= 0:
                 raise SimulationError(f"non-finite concentration {name}", self.step, self.time,
                                       int(p.ids[j]), self.result)
@@ -120,6 +141,8 @@ class Simulation:
         self._use_threads()
         m.half_kick(dt)
         m.drift(dt)
+        if m.open:
+            m.open.update(m, self.time + dt)
         m.update()
         m.half_kick(dt)
         if m.diffusion_scheme == "rkl2":
@@ -221,8 +244,10 @@ class Simulation:
         d = self.result.diagnostics
         d["steps"] = self.step
         d["wall_s"] = _time.perf_counter() - wall0
-        d["n_particles"] = int(self.model.p.n)
+        d["n_particles"] = self.model.n_fluid()
         d["particle_steps_per_s"] = self.step * self.model.p.n / max(d["wall_s"], 1e-12)
+        if self.model.open:
+            d["boundary_warnings"] = [w for s in self.model.open.sections for w in s.warnings.values()]
         d["newton_max_iterations"] = int(self.model.newton_iterations)
         d["rkl2_max_stages"] = int(self.model.rkl2_stage_count)
         d["wall_reflections"] = int(self.model.wall_reflections)

@@ -24,7 +24,7 @@ from .neighbours import cell_range
 
 
 @njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
-def summation_density(n, x, xs, ms, rho, h, beta, h0, rho0, h_cap, capped,
+def summation_density(n, kind, x, xs, ms, rho, h, beta, h0, rho0, h_cap, capped,
                       cell_of, cell_start, cell_count, order, cell_hmax, x_lo, cw, tol, max_iter,
                       lattice_sum):
     """Solve density, smoothing length and beta of fluid particles ``0..n-1`` in place.
@@ -35,6 +35,8 @@ def summation_density(n, x, xs, ms, rho, h, beta, h0, rho0, h_cap, capped,
     ncell = cell_count.shape[0]
     worst = 0
     for i in prange(n):
+        if kind[i] != 0:          # buffer / inactive: state imposed, not solved
+            continue
         r_i = rho[i]
         xi = x[i]
         it_used = 0

@@ -11,18 +11,23 @@ from numba import njit, prange
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def kick_with_friction(n, v, acc, half_dt, g, nman, rho, rho_w):
-    """Half kick ``v += half_dt * acc`` with implicit Manning friction, in place."""
+def kick_with_friction(n, kind, v, acc, half_dt, g, nman, rho, rho_w):
+    """Half kick ``v += half_dt * acc`` with implicit Manning friction, in place (fluid only)."""
     for i in prange(n):
+        if kind[i] != 0:
+            continue
         nn = nman[i]
         k = half_dt * g * nn * nn * abs(v[i]) / (rho[i] / rho_w) ** (4.0 / 3.0)
         v[i] = (v[i] + half_dt * acc[i]) / (1.0 + k)
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def kick(n, v, acc, half_dt):
-    """Half kick ``v += half_dt * acc`` (no friction), in place."""
+def kick(n, kind, v, acc, half_dt):
+    """Half kick ``v += half_dt * acc`` (no friction), in place (fluid only; buffers move
+    with their boundary's state)."""
     for i in prange(n):
+        if kind[i] != 0:
+            continue
         v[i] += half_dt * acc[i]
 
 
@@ -47,10 +52,13 @@ def kick_scalar(n, c, dcdt, half_dt):
 
 
 @njit(cache=True, nogil=True)
-def stable_dt(n, h, rho, v, g, rho_w, cfl, du_max):
-    """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du]."""
+def stable_dt(n, kind, h, rho, v, g, rho_w, cfl, du_max):
+    """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du] over the
+    fluid and buffer particles."""
     dt = 1e300
     for i in range(n):
+        if kind[i] < 0:
+            continue
         c = (g * rho[i] / rho_w) ** 0.5
         d = cfl * h[i] / (c + abs(v[i]))
         if d < dt:

@@ -43,7 +43,7 @@ def gather_pair_fields(n_all, order, v, rho, inv_h, pc, csnd, vs, rhos, ihs, pcs
 
 
 @njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
-def internal_acceleration(n, x, v, rho, h, inv_h, pc, csnd, xs, vs, ms, rhos, ihs, pcs, css,
+def internal_acceleration(n, kind, x, v, rho, h, inv_h, pc, csnd, xs, vs, ms, rhos, ihs, pcs, css,
                           g, rho_w, eta, viscosity, cell_start, cell_count, cell_hmax, x_lo, cw, h_max,
                           acc, drho):
     """Write the pressure (+ viscosity) acceleration of fluid particles 0..n-1 into ``acc``.
@@ -58,6 +58,10 @@ def internal_acceleration(n, x, v, rho, h, inv_h, pc, csnd, xs, vs, ms, rhos, ih
     inv_gp = 2.0 * rho_w / g           # pc = g / (2 rho_w beta): drho needs 1 / beta
     eta2 = eta * eta
     for i in prange(n):
+        if kind[i] != 0:
+            acc[i] = 0.0
+            drho[i] = 0.0
+            continue
         xi = x[i]
         hi = h[i]
         inv_hi = inv_h[i]

@@ -17,11 +17,14 @@ from .neighbours import cell_gap, cell_range
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def diffusion_rate(n, x, m, rho, h, conc, du, cell_of, cell_start, cell_count, order,
+def diffusion_rate(n, kind, x, m, rho, h, conc, du, cell_of, cell_start, cell_count, order,
                    cell_hmax, x_lo, cw, h_max, dcdt):
     """Write DC/Dt of one tracer (concentration ``conc``, uniform ``du``) into ``dcdt``."""
     ncell = cell_count.shape[0]
     for i in prange(n):
+        if kind[i] != 0:          # buffers keep their imposed concentration
+            dcdt[i] = 0.0
+            continue
         xi = x[i]
         ki = rho[i] * du
         s = 0.0

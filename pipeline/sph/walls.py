@@ -11,7 +11,7 @@ from numba import njit
 
 
 @njit(cache=True, nogil=True)
-def make_ghosts(n, x, v, m, reach, wall_x, wall_normal, src):
+def make_ghosts(n, kind, x, v, m, reach, wall_x, wall_normal, src):
     """Append ghosts after the ``n`` fluid particles; return their number.
 
     ``wall_normal`` is +1 for a wall bounding the fluid on its left (fluid at x > x_w) and
@@ -23,6 +23,8 @@ def make_ghosts(n, x, v, m, reach, wall_x, wall_normal, src):
         xw = wall_x[w_]
         nrm = wall_normal[w_]
         for i in range(n):
+            if kind[i] != 0:
+                continue
             dist = (x[i] - xw) * nrm
             if dist < reach[i]:
                 if g >= cap:
@@ -53,14 +55,14 @@ def sync_ghost_field(n, ng, src, f):
 
 
 @njit(cache=True, nogil=True)
-def reflect_through_walls(n, x, v, wall_x, wall_normal):
+def reflect_through_walls(n, kind, x, v, wall_x, wall_normal):
     """Safety net: a fluid particle that crossed a wall is reflected back; returns how many."""
     count = 0
     for w_ in range(wall_x.shape[0]):
         xw = wall_x[w_]
         nrm = wall_normal[w_]
         for i in range(n):
-            if (x[i] - xw) * nrm < 0.0:
+            if kind[i] == 0 and (x[i] - xw) * nrm < 0.0:
                 x[i] = 2.0 * xw - x[i]
                 v[i] = -v[i]
                 count += 1
