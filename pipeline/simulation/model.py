@@ -399,7 +399,7 @@ def build_model(scene):
         n=n, kind=np.zeros(cap, np.int8), x=z(), v=z(), m=z(), rho=z(), h=z(), beta=np.ones(cap), h0=z(), rho0=z(),
         h_cap=z(), reach=z(), capped=np.zeros(cap, np.bool_), acc=z(), drho=z(), inv_h=z(), xs=z(), ms=z(), vs=z(), rhos=z(), ihs=z(), pcs=z(), css=z(), pc=z(), csnd=z(), b=z(), dbdx=z(),
         nman=z(), src=np.zeros(cap, np.int64), conc=np.zeros((len(names), cap)),
-        dcdt=np.zeros((len(names), cap)), ids=np.arange(n, dtype=np.int64),
+        dcdt=np.zeros((len(names), cap)), ids=np.where(np.arange(cap) < n, np.arange(cap), -1).astype(np.int64),
     )
     p.x[:n] = xf
     p.v[:n] = vel[wet]

@@ -35,7 +35,18 @@ def summation_density(n, kind, x, xs, ms, rho, h, beta, h0, rho0, h_cap, capped,
     ncell = cell_count.shape[0]
     worst = 0
     for i in prange(n):
-        if kind[i] != 0:          # buffer / inactive: state imposed, not solved
+        if kind[i] < 0:
+            continue
+        if kind[i] > 0:
+            # buffer particle: rho and h are imposed by its boundary; beta is still the
+            # sum at that h, so the pressure pairs across the section match the fluid's
+            hb = h[i]
+            c0, c1 = cell_range(x[i], 2.0 * hb, x_lo, cw, ncell)
+            sr = 0.0
+            for idx in range(cell_start[c0], cell_start[c1] + cell_count[c1]):
+                r = abs(x[i] - xs[idx])
+                sr += ms[idx] * r * dw_shape(r / hb)
+            beta[i] = -sr / (hb * hb * lattice_sum) / rho[i]
             continue
         r_i = rho[i]
         xi = x[i]
