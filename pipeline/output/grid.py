@@ -12,6 +12,10 @@ Methods, chosen per variable:
   summation. On 5a it cut the depth error from 1.59 % to 1.38 % at dx = 0.5 m (plain
   Shepard: 5.3 %), on 5b from 0.53 % to 0.40 %.
 
+- ``"sharp"``: the value of the particle whose Lagrangian cell holds the grid point (in
+  1D the nearest particle): no smearing over the kernel support, fronts stay as sharp as the
+  particles carry them (a top hat keeps its edges to within half a particle spacing).
+
 Grid points that no particle's kernel reaches are dry: every field is NaN there.
 """
 import numpy as np
@@ -58,9 +62,18 @@ def interpolate_1d(xg, x, m, rho, h, rho_w, fields, methods=None):
         else:
             depth = shepard_depth
         out["h"] = np.where(dry, np.nan, depth)
+        order = None
         for k, name in enumerate(names):
             if name == "h":
                 continue
-            val = sum_vwf[k] / sum_vw
+            if methods.get(name) == "sharp":
+                if order is None:
+                    order = np.argsort(x, kind="stable")
+                    xs = x[order]
+                    j = np.clip(np.searchsorted(xs, xg), 1, xs.size - 1)
+                    nearest = np.where(np.abs(xg - xs[j - 1]) <= np.abs(xs[j] - xg), j - 1, j)
+                val = np.asarray(fields[name], float)[order][nearest]
+            else:
+                val = sum_vwf[k] / sum_vw
             out[name] = np.where(dry, np.nan, val)
     return out

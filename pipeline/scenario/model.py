@@ -363,10 +363,17 @@ class Numerics(_Model):
     diffusion: Literal["explicit", "rkl2"] = "explicit"
 
 
+GridMethod = Literal["shepard", "sharp", "summation", "blend"]
+
+
 class Output(_Model):
     times: tuple[NonNegative, ...] = ()
     grid_dx: Optional[Positive] = None
     t_end: Optional[Positive] = None
+    #: per-variable grid interpolation (variable -> method); defaults: h "blend", others
+    #: "shepard". "sharp": each grid point takes the value of the particle whose Lagrangian
+    #: cell (the nearest particle in 1D) holds it, which keeps fronts as sharp as the particles.
+    interpolation: dict[str, GridMethod] = {}
 
     @model_validator(mode="after")
     def _check(self) -> "Output":
@@ -446,7 +453,7 @@ def _canon_spec(v: Any) -> Any:
     return _fields.canonical_formula(v) if isinstance(v, str) else v
 
 
-EXACT_SOLUTIONS = ("ritter", "stoker", "lake_at_rest")
+EXACT_SOLUTIONS = ("ritter", "stoker", "lake_at_rest", "tophat", "unit_step", "bump")
 
 
 class Compare(_Model):

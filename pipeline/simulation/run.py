@@ -93,14 +93,16 @@ class Simulation:
         for k, val in rec.items():
             res.particles.setdefault(k, []).append(val)
         res.record_ids.append(p.ids[:n][f].copy())
-        # Grid: ghosts contribute with their mirrored values.
-        src = np.concatenate([np.arange(n), p.src[n:n + ng]])
-        sign = np.concatenate([np.ones(n), -np.ones(ng)])
-        fields = {"u": p.v[:n][src] * sign, "b": p.b[:n][src]}
+        # Grid: fluid and buffer particles, and ghosts with their mirrored values.
+        active = np.nonzero(p.kind[:n] >= 0)[0]
+        sel = np.concatenate([active, np.arange(n, n + ng)])
+        src = np.concatenate([active, p.src[n:n + ng]])
+        sign = np.concatenate([np.ones(active.size), -np.ones(ng)])
+        fields = {"u": p.v[src] * sign, "b": p.b[src]}
         for k, name in enumerate(m.tracer_names):
-            fields[name] = p.conc[k, :n][src]
-        na = n + ng
-        grid = interpolate_1d(self.grid_x, p.x[:na], p.m[:na], p.rho[:na], p.h[:na], m.rho_w, fields)
+            fields[name] = p.conc[k][src]
+        grid = interpolate_1d(self.grid_x, p.x[sel], p.m[sel], p.rho[sel], p.h[sel], m.rho_w, fields,
+                              dict(self.scene.output.interpolation))
         grid["eta"] = grid["h"] + grid["b"]
         for k, val in grid.items():
             res.grid.setdefault(k, []).append(val)
