@@ -107,3 +107,13 @@ def test_open_boundary_validation():
         load_scene(CASE2, "du0", ["boundary.right.velocity=1.0"])
     with pytest.raises(ScenarioError, match="needs a \\[case.boundary.left\\]"):
         load_scene(CASE2, "du0", ['domain.left="outflow"', "boundary={right = {depth = 0.5}}"])
+
+
+def test_scalar_time_formulas_match_numexpr():
+    from pipeline.scenario.fields import evaluate_time, time_function
+
+    ts = np.linspace(0.0, 50.0, 501)
+    for expr in ["where(t % 10.0 < 3.0, 1.0, 0.0)", "0.5*sin(2*pi*t/100) + 1",
+                 "where((t > 5) & (t < 8), 2.0, -1.0)", "exp(-t/10)**2"]:
+        f = time_function(expr)
+        np.testing.assert_allclose([f(t) for t in ts], evaluate_time(expr, ts), atol=1e-14)

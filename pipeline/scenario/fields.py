@@ -387,3 +387,61 @@ def evaluate_time(spec: Any, t: Any) -> np.ndarray:
         return np.interp(ta, tt, tv)
     raise FormulaError("a time series must be a number, a formula in t or a table "
                        "{t = [...], value = [...]}")
+
+
+_SCALAR_BINOPS = {
+    ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
+    ast.Div: lambda a, b: a / b, ast.Pow: lambda a, b: a ** b, ast.Mod: lambda a, b: a % b,
+    ast.BitAnd: lambda a, b: bool(a) and bool(b), ast.BitOr: lambda a, b: bool(a) or bool(b),
+}
+_SCALAR_CMP = {
+    ast.Lt: lambda a, b: a < b, ast.LtE: lambda a, b: a <= b, ast.Gt: lambda a, b: a > b,
+    ast.GtE: lambda a, b: a >= b, ast.Eq: lambda a, b: a == b, ast.NotEq: lambda a, b: a != b,
+}
+
+
+def _scalar_closure(node: ast.AST):
+    """A Python closure for a checked, normalised formula tree (no eval: each node maps to
+    a fixed operation; names are the formula variables and constants)."""
+    if isinstance(node, ast.Expression):
+        return _scalar_closure(node.body)
+    if isinstance(node, ast.Constant):
+        v = node.value
+        return lambda env: v
+    if isinstance(node, ast.Name):
+        name = node.id
+        return lambda env: env[name]
+    if isinstance(node, ast.BinOp):
+        f, a, b = _SCALAR_BINOPS[type(node.op)], _scalar_closure(node.left), _scalar_closure(node.right)
+        return lambda env: f(a(env), b(env))
+    if isinstance(node, ast.UnaryOp):
+        a = _scalar_closure(node.operand)
+        if isinstance(node.op, ast.USub):
+            return lambda env: -a(env)
+        if isinstance(node.op, ast.UAdd):
+            return a
+        return lambda env: not a(env)
+    if isinstance(node, ast.Compare) and len(node.ops) == 1:
+        f, a, b = _SCALAR_CMP[type(node.ops[0])], _scalar_closure(node.left), _scalar_closure(node.comparators[0])
+        return lambda env: f(a(env), b(env))
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+        args = [_scalar_closure(a) for a in node.args]
+        if node.func.id == "where":
+            c, a, b = args
+            return lambda env: a(env) if c(env) else b(env)
+        fn = getattr(np, {"arctan2": "arctan2"}.get(node.func.id, node.func.id))
+        return lambda env: fn(*(g(env) for g in args))
+    raise FormulaError(f"cannot evaluate {type(node).__name__} as a scalar")
+
+
+def time_function(expr: str):
+    """A fast scalar evaluator t -> float of a checked formula in ``t`` (for boundary time
+    series evaluated every step; same allow-list as numexpr's path, no eval)."""
+    text, _ = _compile(expr, TIME_VARIABLES)
+    f = _scalar_closure(ast.parse(text, mode="eval"))
+    env = dict(CONSTANTS)
+
+    def at(t):
+        env["t"] = float(t)
+        return float(f(env))
+    return at

@@ -21,10 +21,24 @@ import sys
 
 import numpy as np
 
-from ..scenario.fields import evaluate_time, initial_tracer, initial_water
-from ..sph.openbc import section_average, set_buffer_state
+from ..scenario.fields import initial_tracer, initial_water, time_function
+from ..sph.openbc import find_crossings, section_average, set_buffer_conc, set_buffer_state
 
 CODES = {"left": 1, "right": 2}
+
+
+def _series(spec):
+    """A boundary time series as a fast callable t -> float (None stays None)."""
+    if spec is None:
+        return None
+    if isinstance(spec, (int, float)):
+        c = float(spec)
+        return lambda t: c
+    if hasattr(spec, "t"):
+        tt = np.asarray(spec.t, float)
+        tv = np.asarray(spec.value, float)
+        return lambda t: float(np.interp(t, tt, tv))
+    return time_function(spec)
 
 
 class OpenSection:
@@ -51,16 +65,22 @@ class OpenSection:
         self.water_in = 0.0
         self.water_out = 0.0
         self.warnings = {}
+        self.velocity = _series(spec.velocity)
+        self.discharge = _series(spec.discharge)
+        self.depth = _series(spec.depth)
+        self.tracer = [_series(spec.tracer.get(k)) for k in tracer_names]
+        self.events = [np.zeros(64, np.int64) for _ in range(3)]
 
     # ---- imposed values ---------------------------------------------------------------
-    def _at(self, spec, t):
-        return None if spec is None else float(evaluate_time(spec, t))
+    @staticmethod
+    def _at(fn, t):
+        return None if fn is None else fn(t)
 
     def tracer_values(self, t):
         out = np.zeros(len(self.tracer_names))
-        for k, name in enumerate(self.tracer_names):
-            if name in self.spec.tracer:
-                out[k] = float(evaluate_time(self.spec.tracer[name], t))
+        for k, fn in enumerate(self.tracer):
+            if fn is not None:
+                out[k] = fn(t)
         return out
 
     def warn(self, key, message, t):
@@ -76,9 +96,9 @@ class OpenSection:
         w_i = v_i * self.n_in
         c_i = math.sqrt(g * d_i)
         sup_i = abs(w_i) > c_i
-        u_imp = self._at(self.spec.velocity, t)
-        q_imp = self._at(self.spec.discharge, t)
-        d_imp = self._at(self.spec.depth, t)
+        u_imp = self._at(self.velocity, t)
+        q_imp = self._at(self.discharge, t)
+        d_imp = self._at(self.depth, t)
         if self.kind == "inflow":
             if d_imp is not None:
                 w_b = (u_imp if u_imp is not None else q_imp / d_imp) * self.n_in
@@ -166,24 +186,24 @@ class OpenBoundaries:
     def update(self, model, t):
         """Particles crossing sections, spawning and removal, then the boundary states."""
         p = model.p
-        n = p.n
-        kind = p.kind[:n]
-        x = p.x[:n]
         for s in self.sections:
-            rel = (x - s.x_s) * s.n_in                         # > 0 inside the domain
-            # fluid particles that left through this section
-            gone = np.nonzero((kind == 0) & (rel < 0.0))[0]
-            for i in gone:
-                mc = p.m[i] * p.conc[:, i] / model.rho_w
-                s.solute_out += mc
+            gone, entered, past = s.events
+            while True:
+                counts = find_crossings(p.n, p.kind, p.x, s.x_s, s.n_in, s.code,
+                                        (s.layers + 0.5) * s.dx, gone, entered, past)
+                if max(counts) < gone.size:
+                    break
+                s.events = [np.zeros(2 * gone.size, np.int64) for _ in range(3)]
+                gone, entered, past = s.events
+            n_gone, n_entered, n_past = counts
+            for i in gone[:n_gone]:                       # fluid that left through s
+                s.solute_out += p.m[i] * p.conc[:, i] / model.rho_w
                 s.water_out += p.m[i] / model.rho_w
                 if s.kind == "outflow":
                     p.kind[i] = s.code
                 else:
                     model.deactivate(i)
-            # buffer particles that entered the domain
-            entered = np.nonzero((kind == s.code) & (rel >= 0.0))[0]
-            for i in entered:
+            for i in entered[:n_entered]:                 # buffer particles that entered
                 if s.kind == "inflow":
                     p.conc[:, i] = s.c_b
                 p.kind[i] = 0
@@ -194,24 +214,17 @@ class OpenBoundaries:
                 if s.kind == "inflow":
                     model.add_particle(p.x[i] - s.n_in * s.layers * s.dx, s.v_b,
                                        model.rho_w * s.d_b, s.c_b, kind=s.code)
-            # buffer particles past the outer edge of the zone
-            n = p.n
-            rel = (p.x[:n] - s.x_s) * s.n_in
-            past = np.nonzero((p.kind[:n] == s.code) & (rel < -(s.layers + 0.5) * s.dx))[0]
-            for i in past:
+            for i in past[:n_past]:                       # past the outer edge of the zone
                 model.deactivate(i)
-            kind = p.kind[:n]
-            x = p.x[:n]
         model.compact_if_needed()
         n = p.n
         for s in self.sections:
             rho_i, v_i, sw = section_average(n, p.kind, p.x, p.v, p.m, p.rho, s.x_s, s.h0)
             if sw > 0.0:
                 s.d_b, s.v_b = s.state(rho_i / model.rho_w, v_i, t)
-            if s.kind == "inflow":
+            if s.kind == "inflow" and len(model.tracer_names):
                 s.c_b = s.tracer_values(t)
-                for k in range(len(model.tracer_names)):
-                    p.conc[k, :n][p.kind[:n] == s.code] = s.c_b[k]
+                set_buffer_conc(n, p.kind, s.code, p.conc, s.c_b)
             set_buffer_state(n, p.kind, s.code, p.v, p.rho, p.h, p.beta, p.h0, p.rho0,
                              s.v_b, model.rho_w * s.d_b)
 

@@ -39,3 +39,37 @@ def set_buffer_state(n, kind, code, v, rho, h, beta, h0, rho0, v_b, rho_b):
             rho[i] = rho_b
             h[i] = h0[i] * rho0[i] / rho_b
             beta[i] = 1.0
+
+
+@njit(cache=True, nogil=True)
+def find_crossings(n, kind, x, x_s, n_in, code, zone, gone, entered, past):
+    """Indices of fluid particles outside the section (``gone``), of this section's buffer
+    particles inside the domain (``entered``) and beyond the buffer zone (``past``).
+    Returns the three counts (the arrays are preallocated and reused)."""
+    ng = 0
+    ne = 0
+    npast = 0
+    for i in range(n):
+        k = kind[i]
+        rel = (x[i] - x_s) * n_in
+        if k == 0:
+            if rel < 0.0 and ng < gone.shape[0]:
+                gone[ng] = i
+                ng += 1
+        elif k == code:
+            if rel >= 0.0 and ne < entered.shape[0]:
+                entered[ne] = i
+                ne += 1
+            elif rel < -zone and npast < past.shape[0]:
+                past[npast] = i
+                npast += 1
+    return ng, ne, npast
+
+
+@njit(cache=True, nogil=True)
+def set_buffer_conc(n, kind, code, conc, c_b):
+    """Inflow buffer particles carry the boundary concentrations c_b (one per tracer)."""
+    for i in range(n):
+        if kind[i] == code:
+            for k in range(conc.shape[0]):
+                conc[k, i] = c_b[k]
