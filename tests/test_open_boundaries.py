@@ -12,7 +12,7 @@ CASE2 = "scenarios/case2_unit_step.toml"
 
 @pytest.fixture(scope="module")
 def case1():
-    return run_scene(load_scene(CASE1, overrides=['output.interpolation={C = "sharp"}']),
+    return run_scene(load_scene(CASE1, "tophat_sharp"),
                      progress=False)
 
 
@@ -44,7 +44,7 @@ def test_case1_sharp_grid_keeps_the_edges(case1):
     xg = r.grid_x
     ce = tophat(xg, r.times[-1], 0.5, 2700.0, 3300.0)
     l1_sharp = np.abs(np.nan_to_num(r.grid_array("C")[-1]) - ce).sum() / ce.sum()
-    shep = run_scene(load_scene(CASE1), progress=False)
+    shep = run_scene(load_scene(CASE1, "tophat"), progress=False)
     l1_shep = np.abs(np.nan_to_num(shep.grid_array("C")[-1]) - ce).sum() / ce.sum()
     assert l1_sharp <= 2 * 50.0 / 600.0
     assert l1_sharp < 0.2 * l1_shep

@@ -508,9 +508,84 @@ def run_metrics(run_dir, scene=None, *, exact=..., reach_margin=None) -> dict:
             _stoker_metrics(rec, run, i, float(t), params, g, margin)
         elif exact == "lake_at_rest":
             _lake_metrics(rec, run, i)
+        elif exact in ("tophat", "unit_step"):
+            _advection_metrics(rec, run, i, float(t), exact)
+        elif exact == "bump":
+            _bump_metrics(rec, run, i, float(t), g)
         rec["run_dir"] = str(run.path)
         out[float(t)] = rec
     return out
+
+
+def _uniform_flow(run: Run):
+    """(u, depth, initial tracer region and value) of a uniform-flow advection scene."""
+    p = run.parameters
+    w = p["water"][0]
+    name = run.tracer_names[0]
+    reg = p["tracer"][name]["initial"][0]
+    return float(w["velocity"]), float(w["depth"]), name, tuple(reg["x"]), float(reg["value"])
+
+
+def _advection_metrics(rec: dict, run: Run, i: int, t: float, exact: str) -> None:
+    """Cases 1 and 2: C against the top hat / the unit step, at the particles (exact
+    evaluated at each particle) and on the grid; flow uniformity; grid Peclet number."""
+    from ..exact import tophat, unit_step
+
+    u, d, name, (a, b), c0 = _uniform_flow(run)
+    du = float(run.parameters["tracer"][name].get("Du", 0.0))
+    def ex(x):
+        if exact == "tophat":
+            return tophat(x, t, u, a, b, c_in=c0, Du=du)
+        c_b = float(run.parameters["boundary"]["left"]["tracer"][name])
+        return unit_step(x, t, u, du, c_boundary=c_b, slug=(a, b), c_slug=c0)
+    xp = run.particles["x"][:, i]
+    ok = np.isfinite(xp)
+    cp = run.particles[name][ok, i]
+    _put(rec, "c_particles", norms(cp, ex(xp[ok])))
+    xg = run.grid["x"]
+    _put(rec, "c", norms(run.grid[name][i], ex(xg)))
+    rec["c_peak_grid"] = float(np.nanmax(run.grid[name][i]))
+    hp, up = run.particles["h"][ok, i], run.particles["u"][ok, i]
+    rec["h_uniformity"] = float(np.max(np.abs(hp - d)) / d)
+    rec["u_uniformity"] = float(np.max(np.abs(up - u)) / abs(u))
+    rec["peclet"] = float(u * rec["dx"] / du) if du > 0 else math.inf
+    res = (run.summary.get("diagnostics") or {}).get("solute_balance_residual")
+    if res and len(res) > i:
+        m0 = (run.summary["diagnostics"]["solute_mass"][0] or [math.nan])[0]
+        rec["balance_residual"] = float(res[i][0] / m0) if m0 else float(res[i][0])
+
+
+def _bump_metrics(rec: dict, run: Run, i: int, t: float, g: float) -> None:
+    """Case 4: steady depth against Goutal-Maurel, jump position, discharge uniformity away
+    from the jump, and C against C_in(t - tau(x)) at the particles."""
+    from ..exact import goutal_maurel, goutal_maurel_jump, pulsed_tracer, travel_time
+
+    p = run.parameters
+    q = float(p["boundary"]["left"]["discharge"])
+    h_out = float(p["boundary"]["right"]["depth"])
+    xg = run.grid["x"]
+    hg, ug = run.grid["h"][i], run.grid["u"][i]
+    he, ue = goutal_maurel(xg, q=q, h_out=h_out, g=g)
+    _put(rec, "h", norms(hg, he))
+    _put(rec, "u", norms(ug, ue))
+    xs = goutal_maurel_jump(q=q, h_out=h_out, g=g)
+    mid = 0.5 * (float(goutal_maurel(xs - 1e-6, q=q, h_out=h_out, g=g)[0])
+                 + float(goutal_maurel(xs + 1e-6, q=q, h_out=h_out, g=g)[0]))
+    sel = (xg > 10.5) & np.isfinite(hg)
+    rec["jump_exact"] = xs
+    rec["jump_x"] = _crossing(xg[sel], hg[sel], mid, falling=False)
+    rec["jump_err"] = rec["jump_x"] - xs
+    away = np.abs(xg - xs) > 0.5
+    rec["q_uniformity"] = float(np.nanmax(np.abs(hg[away] * ug[away] / q - 1.0)))
+    name = run.tracer_names[0] if run.tracer_names else None
+    if name is not None:
+        xp = run.particles["x"][:, i]
+        ok = np.isfinite(xp)
+        tau = lambda x: travel_time(x, q=q, h_out=h_out, g=g)  # noqa: E731
+        ce = pulsed_tracer(xp[ok], t, tau)
+        _put(rec, "c_particles", norms(run.particles[name][ok, i], ce))
+        rec["c_min"] = float(np.nanmin(run.particles[name][ok, i]))
+        rec["c_max"] = float(np.nanmax(run.particles[name][ok, i]))
 
 
 def _lake_metrics(rec: dict, run: Run, i: int) -> None:

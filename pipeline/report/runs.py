@@ -58,6 +58,9 @@ PROFILES: dict[str, dict[str, Any]] = {
                 "sweeps": {"dx": {"cases": None}, "dx_wet": {"cases": None}},
             },
             "lake_at_rest": {"cases": {"bump": {}}, "sweeps": {}},
+            "case1_tophat": {"cases": {"tophat": {}, "tophat_sharp": {}}, "sweeps": {"dx": {"cases": None}}},
+            "case2_unit_step": {"cases": {"du0": {}, "du2": {}, "du50": {}}, "sweeps": {}},
+            "case4_bump": {"cases": {"bump": {}}, "sweeps": {}},
         },
     },
     "full": {
