@@ -468,6 +468,27 @@ def _case_lines(h: dict) -> list[str]:
         lines += ["No finished run.", ""]
         return lines
     for r in h["records"]:
+        if h["exact"] in ("tophat", "unit_step"):
+            lines.append(
+                f"- t = {_f(r['t'], 'g')} s, dx = {_f(r['dx'], 'g')} m: L1 C at the particles "
+                f"{_f(r.get('l1_c_particles'))}, on the grid {_f(r.get('l1_c'))} (grid peak "
+                f"{_f(r.get('c_peak_grid'), '.4g')}); C in [{_f(r.get('c_min'), '.4g')}, "
+                f"{_f(r.get('c_max'), '.4g')}]; grid Peclet {_f(r.get('peclet'), 'g')}; depth and "
+                f"velocity uniform to {_f(r.get('h_uniformity'))} / {_f(r.get('u_uniformity'))}; "
+                f"solute balance residual {_f(r.get('balance_residual'))}; "
+                f"{_f(r.get('n_particles'), 'g')} particles, {_f(r.get('steps'), 'g')} steps, "
+                f"wall {_f(r.get('wall_s'))} s")
+            continue
+        if h["exact"] == "bump":
+            lines.append(
+                f"- t = {_f(r['t'], 'g')} s, dx = {_f(r['dx'], 'g')} m: L1 h = {_f(r.get('l1_h'))}, "
+                f"L1 u = {_f(r.get('l1_u'))}; jump at {_f(r.get('jump_x'), '.4g')} m (exact "
+                f"{_f(r.get('jump_exact'), '.4g')}, error {_f(r.get('jump_err'))} m); discharge "
+                f"uniform to {_f(r.get('q_uniformity'))} away from the jump; L1 C at the particles "
+                f"{_f(r.get('l1_c_particles'))}; C in [{_f(r.get('c_min'), '.4g')}, "
+                f"{_f(r.get('c_max'), '.4g')}]; {_f(r.get('n_particles'), 'g')} particles, "
+                f"{_f(r.get('steps'), 'g')} steps, wall {_f(r.get('wall_s'))} s")
+            continue
         if h["exact"] == "lake_at_rest":
             lines.append(
                 f"- t = {_f(r['t'], 'g')} s, dx = {_f(r['dx'], 'g')} m: max |u| particles "

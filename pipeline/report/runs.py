@@ -44,6 +44,10 @@ PROFILES: dict[str, dict[str, Any]] = {
                     },
                 },
             },
+            "case1_tophat": {"cases": {"tophat_sharp": {}}, "sweeps": {}},
+            "case2_unit_step": {"cases": {"du2": {}}, "sweeps": {}},
+            "case4_bump": {"cases": {"bump": {"numerics.dx": 0.1, "output.times": [5.0],
+                                              "output.grid_dx": 0.05}}, "sweeps": {}},
         },
     },
     "default": {
