@@ -47,6 +47,8 @@ PEER_MATCH: dict[str, dict[str, Any]] = {
     "B": {"exact": "stoker", "L": 2000.0, "t": 50.0, "title": "wet dam break (Stoker)"},
 }
 PEERS_CSV = "fv_peers_dambreak.csv"
+#: cases C (top hat) and D (bump) of the peers' table, for the case pages of cases 1 and 4
+PEERS_ADVECTION_CSV = "fv_peers_tophat_bump.csv"
 
 #: Column notes shown under the tables (units and definitions).
 COLUMN_NOTES = {
@@ -180,7 +182,8 @@ def copy_reference(data_dir) -> pathlib.Path:
     dest = pathlib.Path(data_dir) / "reference"
     dest.mkdir(parents=True, exist_ok=True)
     src = importlib.resources.files("pipeline.report") / "reference"
-    for name, out in ((PEERS_CSV, PEERS_CSV), ("README.md", "README.md")):
+    for name, out in ((PEERS_CSV, PEERS_CSV), (PEERS_ADVECTION_CSV, PEERS_ADVECTION_CSV),
+                      ("README.md", "README.md")):
         with importlib.resources.as_file(src / name) as p:
             shutil.copyfile(p, dest / out)
     return dest / PEERS_CSV
@@ -266,6 +269,33 @@ def _json_error(run_dir) -> str:
 
 # --------------------------------------------------------------------------- pages
 
+def _tophat_peers(df: pd.DataFrame, measured) -> str:
+    """Case 1 beside the finite-volume peers (case C of the peers' table, 100 cells =
+    this run's 100 particles), measured the same way: sum|C - C_exact| / sum|C_exact|."""
+    import importlib.resources
+
+    src = importlib.resources.files("pipeline.report") / "reference" / PEERS_ADVECTION_CSV
+    with importlib.resources.as_file(src) as path:
+        peers = pd.read_csv(path)
+    n = int(df["n_particles"].iloc[0]) if "n_particles" in df else 100
+    peers = peers[(peers["case"] == "C") & (peers["n_cells"] == n)]
+    rows = [{"solver": f"{r.solver} {r.scheme}", "t": r.t_end, "l1_c_rel": r.l1_c_rel,
+             "c_max": r.cmax, "wall_s": r.wall_s} for r in peers.itertuples()]
+    for r in df.itertuples():
+        rows.append({"solver": "SPH (this project), particles", "t": r.t,
+                     "l1_c_rel": getattr(r, "l1_c_particles", np.nan), "c_max": r.c_max,
+                     "wall_s": r.wall_s})
+        rows.append({"solver": "SPH (this project), output grid", "t": r.t,
+                     "l1_c_rel": r.l1_c, "c_max": getattr(r, "c_peak_grid", np.nan),
+                     "wall_s": r.wall_s})
+    table = pd.DataFrame(rows).sort_values(["t", "l1_c_rel"])
+    return (f"<h2>Beside the finite-volume peers ({n} cells / particles)</h2>"
+            "<p>Relative L1 of C, sum|C - C_exact| / sum|C_exact|; the peers on their cells "
+            "(PyClaw, ANUGA; data/reference/), this project at the particles and on the "
+            "output grid. Wall times from different runs of a shared 2-core machine: compare "
+            "orders of magnitude.</p>" + table.to_html(index=False, float_format=lambda v: f"{v:.4g}"))
+
+
 def _case_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, profile_name: str,
                measured: _Measured, log) -> tuple[pathlib.Path, dict]:
     sdir = out_dir / job.scenario
@@ -304,6 +334,8 @@ def _case_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, profile_name: 
         f"<li><code>{html.escape(t.strip())}</code></li>" for t in terms.split(",") if t.strip())
         + "</ul>")
     parts.append("<h2>Errors and diagnostics</h2>" + _table(df, _CASE_COLUMNS))
+    if exact == "tophat":
+        parts.append(_tophat_peers(df, measured))
     if exact == "lake_at_rest":
         parts.append("<h2>Lake at rest: the exact solution is the initial state</h2>"
                      "<p>max_u: largest particle speed (m/s); linf_u: on the grid; eta_dev: "
