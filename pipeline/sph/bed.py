@@ -21,42 +21,50 @@ import math
 
 from numba import njit, prange
 
-from .kernels import dwdr, w
+from .kernels import dw_shape, w_shape
 
 
 @njit(cache=True, nogil=True, parallel=True)
 def bed_at_particles(n, x, xb0, dxb, hb, b_bp, n_bp, b, dbdx, nman):
-    """Fill ``b``, ``dbdx`` and ``nman`` of particles 0..n-1 from the bottom particles."""
+    """Fill ``b``, ``dbdx`` and ``nman`` of particles 0..n-1 from the bottom particles.
+
+    One pass over the bottom neighbours: with beta_k = b_k - b_ref (b_ref the first
+    neighbour's value, so the sums stay well conditioned for any datum),
+    sum V (b_k - b_shep) grad W = sum V beta_k grad W - (b_shep - b_ref) sum V grad W."""
     nb = b_bp.shape[0]
+    inv_hb = 1.0 / hb
     for i in prange(n):
         xi = x[i]
         k0 = max(0, int(math.floor((xi - 2.0 * hb - xb0) / dxb)))
         k1 = min(nb - 1, int(math.ceil((xi + 2.0 * hb - xb0) / dxb)))
+        b_ref = b_bp[k0]
         sw = 0.0
         swb = 0.0
         swn = 0.0
         swx = 0.0
-        for k in range(k0, k1 + 1):
-            xk = xb0 + k * dxb
-            wk = dxb * w(abs(xi - xk), hb, 1)
-            sw += wk
-            swb += wk * b_bp[k]
-            swn += wk * n_bp[k]
-            swx += wk * xk
-        b_shep = swb / sw
-        e = xi - swx / sw
         s_l = 0.0
-        s_g = 0.0
+        s_gb = 0.0
+        s_g1 = 0.0
         for k in range(k0, k1 + 1):
             dxk = xi - (xb0 + k * dxb)
             r = abs(dxk)
-            if r == 0.0:
-                continue
-            gw = dxb * dwdr(r, hb, 1) * dxk / r
-            s_l += gw * (-dxk)
-            s_g += (b_bp[k] - b_shep) * gw
-        grad = s_g / s_l
-        b[i] = b_shep + grad * e
+            q = r * inv_hb
+            wk = w_shape(q)
+            dwk = dw_shape(q)                 # 0 at r = 0: the sign of dxk does not matter
+            sg = 1.0 if dxk > 0.0 else -1.0
+            beta_k = b_bp[k] - b_ref
+            sw += wk
+            swb += wk * beta_k
+            swn += wk * n_bp[k]
+            swx += wk * dxk
+            s_l -= dwk * r
+            s_gb += beta_k * dwk * sg
+            s_g1 += dwk * sg
+        # the common factors dxb / hb (W) and dxb / hb^2 (dW/dr) cancel in every ratio
+        b_shep_rel = swb / sw
+        e = swx / sw                          # x_i - xbar_i
+        grad = (s_gb - b_shep_rel * s_g1) / s_l
+        b[i] = b_ref + b_shep_rel + grad * e
         nman[i] = swn / sw
         dbdx[i] = grad
 
