@@ -269,6 +269,31 @@ def _json_error(run_dir) -> str:
 
 # --------------------------------------------------------------------------- pages
 
+TARGETS = (0.1, 0.01, 0.001)
+
+
+def cheapest_runs(cdf: pd.DataFrame, quantity: str = None) -> pd.DataFrame:
+    """The speed-accuracy question a user asks: per output time and error target (10 %,
+    1 %, 0.1 %), the run of least wall time whose relative L1 error is at or below it.
+    The quantity is depth (l1_h) where the case has it, else the concentration."""
+    if quantity is None:
+        quantity = "l1_h" if "l1_h" in cdf and cdf["l1_h"].notna().any() else "l1_c"
+    if quantity not in cdf:
+        return pd.DataFrame()
+    rows = []
+    for t, g in cdf.groupby("t"):
+        for target in TARGETS:
+            ok = g[g[quantity] <= target]
+            if ok.empty:
+                rows.append({"quantity": quantity, "target": target, "t": t, "dx": np.nan,
+                             "error": np.nan, "wall_s": np.nan})
+            else:
+                r = ok.loc[ok["wall_s"].idxmin()]
+                rows.append({"quantity": quantity, "target": target, "t": t, "dx": r["dx"],
+                             "error": r[quantity], "wall_s": r["wall_s"]})
+    return pd.DataFrame(rows)
+
+
 def _tophat_peers(df: pd.DataFrame, measured) -> str:
     """Case 1 beside the finite-volume peers (case C of the peers' table, 100 cells =
     this run's 100 particles), measured the same way: sum|C - C_exact| / sum|C_exact|."""
@@ -427,6 +452,13 @@ def _sweep_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, peers: pd.Dat
             parts.append('<p class="note">This sweep does not vary the resolution: no orders.</p>')
             continue
         parts.append("<h3>Observed orders (coarse to fine)</h3>" + _table(conv))
+        cheap = cheapest_runs(cdf)
+        summary["cases"][case]["cheapest"] = cheap
+        if not cheap.empty:
+            parts.append("<h3>The cheapest run that reaches an error</h3><p>For each output "
+                         "time, the run of least wall time whose error is at or below the "
+                         "target (none: no run of the sweep reaches it).</p>" + _table(
+                             cheap, list(cheap.columns)))
         base = sdir / "figures" / f"sweep_{_slug(job.name)}_{_slug(case)}"
         sets = {"L1 h": convergence_table(cdf, "l1_h"), "L1 u": convergence_table(cdf, "l1_u")}
         if applies:
@@ -566,6 +598,14 @@ def _sweep_lines(s: dict) -> list[str]:
                          f"{_f(r['error'], '.4g')} | {_f(r['observed_order'], '.3f')} | "
                          f"{_f(r['fitted_order'], '.3f')} |")
         lines.append("")
+        cheap = c.get("cheapest")
+        if cheap is not None and not cheap.empty:
+            lines.append("Cheapest run reaching an error: " + "; ".join(
+                f"{r['quantity']} <= {r['target']:g} at t = {_f(r['t'], 'g')} s: "
+                + (f"dx = {_f(r['dx'], 'g')} m ({_f(r['wall_s'])} s)" if np.isfinite(r['dx'])
+                   else "none")
+                for _, r in cheap.iterrows()))
+            lines.append("")
         sc = c.get("self_c")
         if sc is not None and not sc.empty:
             lines.append("C against the finest run (Du > 0): " + "; ".join(
