@@ -82,10 +82,14 @@ def test_quick_summary_and_metrics(quick):
     assert "fitted order" in md
     m = pd.read_csv(out / "metrics.csv")
     assert set(CASES) <= set(m["case"])
-    assert m["l1_h"].notna().all()
+    closed = m[m["exact"].isin(["ritter", "stoker"])]          # case 5: walls only
+    assert closed["l1_h"].notna().all()
     dry = m[(m["case"] == "dry_bed") & (m["job"] == "case5_dambreak/dry_bed")]
     assert len(dry) == 1 and bool(dry["c_exact_kept"].iloc[0])
-    assert m["mass_drift"].abs().max() < 1e-10
+    assert closed["mass_drift"].abs().max() < 1e-10
+    open_ = m[m["exact"].isin(["tophat", "unit_step"])]        # cases 1, 2: open sections
+    assert len(open_) >= 1 and open_["l1_c_particles"].notna().all()
+    assert open_["balance_residual"].abs().max() < 1e-10
 
 
 def test_reference_copy(quick):
