@@ -446,6 +446,8 @@ def _sweep_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, peers: pd.Dat
         quantities = ["l1_h", "l2_h", "linf_h", "l1_u", "l1_h_domain_mean"]
         if applies:
             quantities.insert(4, "l1_c")
+        if exact in ("tophat", "unit_step"):
+            quantities = ["l1_c", "l2_c", "linf_c"]
         conv = _conv_all(cdf, quantities)
         summary["cases"][case] = {"exact": exact, "conv": conv, "records": cdf}
         if not by_dx:
@@ -460,14 +462,20 @@ def _sweep_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, peers: pd.Dat
                          "target (none: no run of the sweep reaches it).</p>" + _table(
                              cheap, list(cheap.columns)))
         base = sdir / "figures" / f"sweep_{_slug(job.name)}_{_slug(case)}"
-        sets = {"L1 h": convergence_table(cdf, "l1_h"), "L1 u": convergence_table(cdf, "l1_u")}
-        if applies:
+        advection = exact in ("tophat", "unit_step")
+        if advection:   # uniform flow: the errors are in C (at the particles they can be 0)
+            sets = {"L1 C on the grid": convergence_table(cdf, "l1_c")}
+        else:
+            sets = {"L1 h": convergence_table(cdf, "l1_h"), "L1 u": convergence_table(cdf, "l1_u")}
+        if applies and not advection:
             sets["L1 C"] = convergence_table(cdf, "l1_c")
         f1 = figures.sweep_error_figure(sets, f"{base}_errors.png",
                                         f"{job.scenario} / {case}: relative errors against dx")
         log(f"writing {f1}")
         parts.append(_img(_rel(f1, sdir), "relative errors against dx"))
 
+        if "l1_h_domain_mean" not in cdf or not np.isfinite(cdf["l1_h_domain_mean"]).any():
+            continue            # the peers' figures compare depth errors (cases A and B)
         pcase = _peer_case(cdf.iloc[0].to_dict())
         ours = cdf
         pp = pd.DataFrame()
