@@ -195,16 +195,22 @@ Formula = Annotated[str, Strict(), AfterValidator(_check_formula)]
 _SPEC_TAGS = ("<number>", "<formula>", "<table>")
 
 
-def _spec_tag(v: Any) -> str | None:
-    if isinstance(v, bool):
+def _tagger(table_cls):
+    """Discriminator of a number / formula / table spec (tables of ``table_cls``)."""
+    def tag(v: Any) -> str | None:
+        if isinstance(v, bool):
+            return None
+        if isinstance(v, (int, float)):
+            return "<number>"
+        if isinstance(v, str):
+            return "<formula>"
+        if isinstance(v, (dict, table_cls)):
+            return "<table>"
         return None
-    if isinstance(v, (int, float)):
-        return "<number>"
-    if isinstance(v, str):
-        return "<formula>"
-    if isinstance(v, (dict, Table)):
-        return "<table>"
-    return None
+    return tag
+
+
+_spec_tag = _tagger(Table)
 
 
 #: A spatial field: a number, a formula string in x (and y), or a table.
@@ -246,16 +252,7 @@ def _check_time_formula(v: str) -> str:
     return v
 
 
-def _series_tag(v: Any) -> str | None:
-    if isinstance(v, bool):
-        return None
-    if isinstance(v, (int, float)):
-        return "<number>"
-    if isinstance(v, str):
-        return "<formula>"
-    if isinstance(v, (dict, TimeTable)):
-        return "<table>"
-    return None
+_series_tag = _tagger(TimeTable)
 
 
 #: A boundary value in time: a number, a formula in t, or a table {t = [...], value = [...]}.
