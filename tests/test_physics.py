@@ -63,7 +63,8 @@ def _bed(x, dxb=0.5, hb=0.65):
     b_bp = 0.1 + 0.03 * xb
     n_bp = np.full_like(xb, 0.02)
     b, dbdx, nman = np.zeros_like(x), np.zeros_like(x), np.zeros_like(x)
-    bed_at_particles(x.size, x, xb[0], dxb, hb, b_bp, n_bp, b, dbdx, nman)
+    bed_at_particles(x.size, x, xb[0], dxb, hb, b_bp, n_bp, b, dbdx, nman,
+                     np.zeros(xb.size, np.bool_))
     return b, dbdx, nman
 
 
@@ -75,6 +76,24 @@ def test_corrected_bed_gradient_exact_for_linear_bed():
     np.testing.assert_allclose(dbdx, 0.03, rtol=1e-12)
     np.testing.assert_allclose(b, 0.1 + 0.03 * x, rtol=1e-12)
     np.testing.assert_allclose(nman, 0.02, rtol=1e-12)
+
+
+def test_flat_stretches_skip_the_sums_with_the_same_values():
+    from pipeline.sph.bed import flat_bottom
+
+    dxb, hb = 0.5, 0.65
+    xb = -3.0 + np.arange(80) * dxb
+    b_bp = np.where(np.abs(xb - 15.0) < 3.0, 0.2 - 0.02 * (xb - 15.0) ** 2, 0.0)
+    n_bp = np.full_like(xb, 0.03)
+    x = np.linspace(0.0, 35.0, 301)
+    out = []
+    for flat in (np.zeros(xb.size, np.bool_), flat_bottom(b_bp, n_bp, dxb, hb)):
+        b, dbdx, nman = np.zeros_like(x), np.zeros_like(x), np.zeros_like(x)
+        bed_at_particles(x.size, x, xb[0], dxb, hb, b_bp, n_bp, b, dbdx, nman, flat)
+        out.append((b, dbdx, nman))
+    assert flat_bottom(b_bp, n_bp, dxb, hb).sum() > 40
+    for full, fast in zip(*out):
+        np.testing.assert_allclose(fast, full, atol=1e-15)
 
 
 def test_bed_at_arbitrary_positions():

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..scenario.fields import evaluate, initial_tracer, initial_water
-from ..sph.bed import add_bed_slope, bed_at_particles
+from ..sph.bed import add_bed_slope, bed_at_particles, flat_bottom
 from ..sph.density import summation_density
 from ..sph.kernels import lattice_sum
 from ..sph.integrate import drift, kick, kick_scalar, kick_with_friction, stable_dt
@@ -269,7 +269,7 @@ class Model:
         if self.use_bed:
             bt = self.bottom
             bed_at_particles(n, p.x, bt["x0"], bt["dx"], bt["h"], bt["b"], bt["n"],
-                             p.b, p.dbdx, p.nman)
+                             p.b, p.dbdx, p.nman, bt["flat"])
             add_bed_slope(n, self.g, p.dbdx, p.acc)
         if self.diffusion_scheme == "explicit":
             for k in range(len(self.tracer_names)):
@@ -440,7 +440,8 @@ def build_model(scene):
         scene=scene, p=p, g=g, rho_w=rho_w, dx0=dx, eta_visc=0.01 * dx, tracer_names=names,
         tracer_du=du, use_viscosity=bool(num.artificial_viscosity), use_bed=use_bed,
         use_friction=use_friction, friction_n_const=n_const if n_const is not None else np.nan,
-        bottom=dict(x0=float(xb[0]), dx=dx_b, h=h_b, b=b_bp, n=n_bp), wall_x=wall_x,
+        bottom=dict(x0=float(xb[0]), dx=dx_b, h=h_b, b=b_bp, n=n_bp,
+                    flat=flat_bottom(b_bp, n_bp, dx_b, h_b)), wall_x=wall_x,
         wall_normal=wall_normal, cells=allocate_cells(cap, ncell), x_lo=x_lo, cw=cw,
         newton_tol=float(num.newton_tol), terms=terms, diffusion_scheme=num.diffusion,
         lattice_sum=lattice_sum(float(num.h_factor)),
@@ -456,7 +457,8 @@ def build_model(scene):
     if use_bed:
         # Lake at rest as the bed is seen by the particles: where a region gives the free
         # surface, set the depth from the bed the solver interpolates, not the formula's.
-        bed_at_particles(p.n, p.x, model.bottom["x0"], dx_b, h_b, b_bp, n_bp, p.b, p.dbdx, p.nman)
+        bed_at_particles(p.n, p.x, model.bottom["x0"], dx_b, h_b, b_bp, n_bp, p.b, p.dbdx, p.nman,
+                         model.bottom["flat"])
         if n_const is not None:
             p.nman[:] = n_const
     return model

@@ -25,8 +25,12 @@ from .kernels import dw_shape, w_shape
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def bed_at_particles(n, x, xb0, dxb, hb, b_bp, n_bp, b, dbdx, nman):
+def bed_at_particles(n, x, xb0, dxb, hb, b_bp, n_bp, b, dbdx, nman, flat):
     """Fill ``b``, ``dbdx`` and ``nman`` of particles 0..n-1 from the bottom particles.
+
+    ``flat[k]`` (see ``flat_bottom``) marks bottom particles whose whole kernel
+    neighbourhood has one bed and one roughness: there the sums are exactly b_k, 0 and n_k
+    and are not evaluated (most of a channel with a local bump or a rough patch).
 
     One pass over the bottom neighbours: with beta_k = b_k - b_ref (b_ref the first
     neighbour's value, so the sums stay well conditioned for any datum),
@@ -35,6 +39,12 @@ def bed_at_particles(n, x, xb0, dxb, hb, b_bp, n_bp, b, dbdx, nman):
     inv_hb = 1.0 / hb
     for i in prange(n):
         xi = x[i]
+        kc = int(math.floor((xi - xb0) / dxb + 0.5))
+        if 0 <= kc < nb and flat[kc]:
+            b[i] = b_bp[kc]
+            dbdx[i] = 0.0
+            nman[i] = n_bp[kc]
+            continue
         k0 = max(0, int(math.floor((xi - 2.0 * hb - xb0) / dxb)))
         k1 = min(nb - 1, int(math.ceil((xi + 2.0 * hb - xb0) / dxb)))
         b_ref = b_bp[k0]
@@ -67,6 +77,21 @@ def bed_at_particles(n, x, xb0, dxb, hb, b_bp, n_bp, b, dbdx, nman):
         b[i] = b_ref + b_shep_rel + grad * e
         nman[i] = swn / sw
         dbdx[i] = grad
+
+
+def flat_bottom(b_bp, n_bp, dxb, hb):
+    """flat[k]: bed and roughness are the same over every bottom particle a fluid particle
+    nearest to k can reach (k +- (2 hb / dxb + 2))."""
+    import numpy as np
+
+    nb = b_bp.size
+    r = int(math.ceil(2.0 * hb / dxb)) + 2
+    flat = np.zeros(nb, np.bool_)
+    for k in range(nb):
+        lo, hi = max(0, k - r), min(nb, k + r + 1)
+        flat[k] = (lo == k - r and hi == k + r + 1 and np.ptp(b_bp[lo:hi]) == 0.0
+                   and np.ptp(n_bp[lo:hi]) == 0.0)
+    return flat
 
 
 @njit(cache=True, nogil=True, parallel=True)
