@@ -117,3 +117,22 @@ def test_scalar_time_formulas_match_numexpr():
                  "where((t > 5) & (t < 8), 2.0, -1.0)", "exp(-t/10)**2"]:
         f = time_function(expr)
         np.testing.assert_allclose([f(t) for t in ts], evaluate_time(expr, ts), atol=1e-14)
+
+
+def test_inflow_series_from_csv_file(tmp_path):
+    """A boundary series from a CSV file next to the scenario equals the same table inline;
+    a missing column is a clear error naming the key and the file."""
+    import shutil
+
+    scen = tmp_path / "case2.toml"
+    shutil.copy(CASE2, scen)
+    (tmp_path / "inflow.csv").write_text("# concentration entering\nt,C\n0,1\n1999,1\n2001,0\n1e6,0\n")
+    a = load_scene(scen, "du0", ['boundary.left.tracer.C={csv = "inflow.csv", column = "C"}',
+                                 "output.times=[4000.0]"])
+    b = load_scene(scen, "du0", ["boundary.left.tracer.C={t = [0.0, 1999.0, 2001.0, 1e6], "
+                                 "value = [1.0, 1.0, 0.0, 0.0]}", "output.times=[4000.0]"])
+    assert a.key() == b.key()
+    ra, rb = run_scene(a, progress=False), run_scene(b, progress=False)
+    np.testing.assert_array_equal(ra.particle_array("C"), rb.particle_array("C"))
+    with pytest.raises(ScenarioError, match="boundary.left.tracer.C.*no column"):
+        load_scene(scen, "du0", ['boundary.left.tracer.C={csv = "inflow.csv", column = "X"}'])

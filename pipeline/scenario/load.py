@@ -474,6 +474,44 @@ def _validate(raw: dict, prefix: str, source: Optional[str], own: Any = None,
     return scene
 
 
+def _csv_series(spec: Any, base: Path, where: str, prefix: str, label: str) -> Any:
+    """A boundary time series ``{csv = "FILE", column = "NAME"[, time = "t"]}`` read into a
+    table ``{t = [...], value = [...]}`` (FILE relative to the scenario file). The data, not
+    the file name, go into the run key, so editing the CSV makes a new run."""
+    if not (isinstance(spec, dict) and "csv" in spec):
+        return spec
+    extra = set(spec) - {"csv", "column", "time"}
+    if extra or "column" not in spec:
+        _raise([f"{prefix}{where} = {spec!r}: a CSV series is {{csv = \"FILE\", column = "
+                f"\"NAME\"}} (optional time = \"t\")"], label)
+    f = (base / str(spec["csv"])).resolve()
+    tcol, col = str(spec.get("time", "t")), str(spec["column"])
+    try:
+        import pandas as pd
+
+        df = pd.read_csv(f, comment="#")
+    except (OSError, ValueError) as exc:
+        _raise([f"{prefix}{where}: cannot read {f}: {exc}"], label)
+    missing = [c for c in (tcol, col) if c not in df.columns]
+    if missing:
+        _raise([f"{prefix}{where}: {f} has no column(s) {', '.join(missing)} "
+                f"(columns: {', '.join(map(str, df.columns))})"], label)
+    return {"t": [float(v) for v in df[tcol]], "value": [float(v) for v in df[col]]}
+
+
+def _read_csv_series(raw: dict, base: Path, prefix: str, label: str) -> dict:
+    for side, ob in (raw.get("boundary") or {}).items():
+        if not isinstance(ob, dict):
+            continue
+        for key in ("velocity", "discharge", "depth"):
+            if key in ob:
+                ob[key] = _csv_series(ob[key], base, f"boundary.{side}.{key}", prefix, label)
+        for name, v in (ob.get("tracer") or {}).items():
+            ob["tracer"][name] = _csv_series(v, base, f"boundary.{side}.tracer.{name}", prefix,
+                                             label)
+    return raw
+
+
 def _build(parsed: _Parsed, name: str, overrides: Overrides = None,
            prefix: Optional[str] = None) -> tuple[Scene, dict[str, Any]]:
     prefix = prefix if prefix is not None else f"{parsed.label}: case '{name}': "
@@ -482,6 +520,7 @@ def _build(parsed: _Parsed, name: str, overrides: Overrides = None,
         raw, done = _apply(raw, overrides)
     except _OverrideError as exc:
         _raise([f"{prefix}{exc}"], parsed.label)
+    raw = _read_csv_series(raw, Path(parsed.path).parent, prefix, parsed.label)
     paths = [_parse_path(k) for k in done]
     scene = _validate(raw, prefix, parsed.label, parsed.cases[name], parsed.defaults, paths)
     return scene, done
