@@ -75,11 +75,6 @@ class Particles:
     ids: np.ndarray
     ng: int = 0
 
-    @property
-    def depth(self):
-        """Water depth of the fluid particles (a view would need rho_w: see Model.depth)."""
-        raise AttributeError("use Model.depth()")
-
 
 @dataclass
 class Model:
@@ -120,10 +115,6 @@ class Model:
     def fluid(self):
         """Boolean mask of the fluid particles among the active ones."""
         return self.p.kind[: self.p.n] == 0
-
-    def depth(self):
-        """Water depth d = rho / rho_w of the fluid particles."""
-        return self.p.rho[: self.p.n][self.fluid()] / self.rho_w
 
     def solute_mass(self):
         """Solute mass of each tracer in the domain, sum_i m_i C_i / rho_w over the fluid
