@@ -12,6 +12,8 @@ import math
 
 from numba import njit
 
+from .kernels import w_shape
+
 
 @njit(cache=True, nogil=True)
 def scatter_sums(n_all, x, m, rho, h, fields, xg0, dxg, ngrid, sum_vw, sum_mw, sum_vwf):
@@ -31,15 +33,7 @@ def scatter_sums(n_all, x, m, rho, h, fields, xg0, dxg, ngrid, sum_vw, sum_mw, s
         k1 = min(ngrid - 1, int(math.floor((x[j] + 2.0 * hj - xg0) / dxg)))
         vj = m[j] / rho[j]
         for k in range(k0, k1 + 1):
-            r = abs(xg0 + k * dxg - x[j])
-            q = r / hj
-            if q >= 2.0:
-                continue
-            if q < 1.0:
-                wk = (2.0 / 3.0 - q * q + 0.5 * q * q * q) / hj
-            else:
-                t = 2.0 - q
-                wk = t * t * t / 6.0 / hj
+            wk = w_shape(abs(xg0 + k * dxg - x[j]) / hj) / hj      # 1D: W = w_shape / h
             sum_vw[k] += vj * wk
             sum_mw[k] += m[j] * wk
             for f in range(nf):
