@@ -727,6 +727,15 @@ def build_reports(profile="default", data_dir="data", out_dir="reports", *,
                      f"{html.escape(s['scenario'])} / {html.escape(s['sweep'])}</a>"
                      + (": " + html.escape("; ".join(orders)) if orders else "") + "</li>")
     parts.append("</ul>" if sweep_heads else "<li>(none)</li></ul>")
+    cal_lines = []
+    if spec.get("calibration", True):
+        from .calibration import calibration_page
+
+        body, cal_lines = calibration_page(out_dir, log, scenarios_dir)
+        cal = _write(out_dir / "calibration.html", _page("Calibration", body, "index.html"), log)
+        parts.append(f'<h2>Calibration</h2><p><a href="{html.escape(_rel(cal, out_dir))}">'
+                     "Du fitted to the case 2 stations and to the paper's case 3 leading edges"
+                     "</a></p>")
     parts.append("<h2>Failed runs</h2>")
     parts.append(_table(failed) if not failed.empty else '<p class="note">None.</p>')
     parts.append("<h2>Reference</h2><p>Finite-volume peers: "
@@ -749,6 +758,7 @@ def build_reports(profile="default", data_dir="data", out_dir="reports", *,
         md += ["(none)", ""]
     for s in sweep_heads:
         md += _sweep_lines(s)
+    md += cal_lines
     md += ["## Failed runs", ""]
     if failed.empty:
         md += ["None.", ""]
