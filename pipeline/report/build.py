@@ -269,6 +269,38 @@ def _json_error(run_dir) -> str:
 
 # --------------------------------------------------------------------------- pages
 
+#: sweeps whose pages get the station quantities: scenario -> (stations, thresholds)
+SENSITIVITY = {"sensitivity_unit_step": ({"S3": 3000.0, "S5": 5000.0}, (0.5, 0.05))}
+
+
+def _sensitivity_section(job, out_dir: pathlib.Path, log):
+    """Station quantities of a Du sweep: tables per threshold and a figure."""
+    from ..compare.sensitivity import sensitivity_figure, sensitivity_table
+
+    stations, thresholds = SENSITIVITY[job.scenario]
+    swept = [c for c in job.rows.columns if "." in c]
+    parts = [f"<h2>{html.escape(job.scenario)} / sweep {html.escape(job.name)}</h2>"]
+    lines = [f"## Sensitivity: {job.scenario} / sweep {job.name}", ""]
+    for thr in thresholds:
+        tab = sensitivity_table(job.rows, stations, threshold=thr)
+        cols = swept + ["station", "x", "peak", "t_peak", "arrival", "duration", "still_above",
+                        "leading_edge_final"]
+        cols = [c for c in cols if c in tab]
+        fig = out_dir / "sensitivity" / f"{_slug(job.scenario)}_{_slug(job.name)}_{thr:g}.png"
+        fig.parent.mkdir(parents=True, exist_ok=True)
+        if swept:
+            sensitivity_figure(tab, swept[0], fig)
+            log(f"writing {fig}")
+            parts.append(_img(_rel(fig, out_dir), f"station quantities, threshold {thr:g}"))
+        parts.append(f"<h3>Threshold C = {thr:g} kg/m³</h3>" + _table(tab, cols))
+        for _, r in tab.iterrows():
+            lines.append(f"- threshold {thr:g}, {', '.join(f'{k} = {r[k]:g}' for k in swept)}, "
+                         f"{r['station']}: peak {_f(r['peak'], '.3g')}, arrival "
+                         f"{_f(r['arrival'], '.4g')} s, duration {_f(r['duration'], '.4g')} s")
+    lines.append("")
+    return "\n".join(parts), lines
+
+
 TARGETS = (0.1, 0.01, 0.001)
 
 
@@ -662,7 +694,7 @@ def build_reports(profile="default", data_dir="data", out_dir="reports", *,
     run_s = time.perf_counter() - t_run
 
     measured = _Measured(log)
-    case_heads, sweep_heads, all_rows, all_metrics = [], [], [], []
+    case_heads, sweep_heads, all_rows, all_metrics, sens_parts = [], [], [], [], []
     for job in jobs:
         df = measured.measure(job)
         if job.rows is not None and not job.rows.empty:
@@ -675,6 +707,8 @@ def build_reports(profile="default", data_dir="data", out_dir="reports", *,
         else:
             _, s = _sweep_page(job, df, out_dir, peers, peers_csv, log)
             sweep_heads.append(s)
+            if job.scenario in SENSITIVITY and job.rows is not None:
+                sens_parts.append(_sensitivity_section(job, out_dir, log))
 
     out_dir.mkdir(parents=True, exist_ok=True)
     metrics = pd.concat(all_metrics, ignore_index=True) if all_metrics else pd.DataFrame()
@@ -727,6 +761,12 @@ def build_reports(profile="default", data_dir="data", out_dir="reports", *,
                      f"{html.escape(s['scenario'])} / {html.escape(s['sweep'])}</a>"
                      + (": " + html.escape("; ".join(orders)) if orders else "") + "</li>")
     parts.append("</ul>" if sweep_heads else "<li>(none)</li></ul>")
+    if sens_parts:
+        sens = _write(out_dir / "sensitivity.html",
+                      _page("Sensitivity", "\n".join(p for p, _ in sens_parts), "index.html"), log)
+        parts.append(f'<h2>Sensitivity</h2><p><a href="{html.escape(_rel(sens, out_dir))}">'
+                     "Peak, arrival and duration above a threshold at stations, and the leading "
+                     "edge, against Du</a></p>")
     cal_lines = []
     if spec.get("calibration", True):
         from .calibration import calibration_page
@@ -758,6 +798,8 @@ def build_reports(profile="default", data_dir="data", out_dir="reports", *,
         md += ["(none)", ""]
     for s in sweep_heads:
         md += _sweep_lines(s)
+    for _, lines in sens_parts:
+        md += lines
     md += cal_lines
     md += ["## Failed runs", ""]
     if failed.empty:

@@ -65,6 +65,7 @@ PROFILES: dict[str, dict[str, Any]] = {
             "case1_tophat": {"cases": {"tophat": {}, "tophat_sharp": {}}, "sweeps": {"dx": {"cases": None}}},
             "case2_unit_step": {"cases": {"du0": {}, "du2": {}, "du50": {}}, "sweeps": {}},
             "case4_bump": {"cases": {"bump": {}}, "sweeps": {}},
+            "sensitivity_unit_step": {"cases": {}, "sweeps": {"du": {"cases": None}}},
         },
     },
     "full": {
