@@ -484,6 +484,17 @@ def _sweep_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, peers: pd.Dat
         summary["cases"][case] = {"exact": exact, "conv": conv, "records": cdf}
         if not by_dx:
             parts.append('<p class="note">This sweep does not vary the resolution: no orders.</p>')
+            keys = [k for k in swept if k in job.rows.columns]
+            if keys and "key" in cdf:
+                have = [k for k in keys if k in cdf]
+                bk = cdf if len(have) == len(keys) else cdf.drop(columns=have).merge(
+                    job.rows[["key"] + keys].drop_duplicates("key"), on="key")
+                cols = keys + [c for c in ("t", "l1_h", "l1_u", "l1_c", "steps", "wall_s")
+                               if c in bk and bk[c].notna().any()]
+                bk = bk.sort_values(["t"] + keys)[cols]
+                summary["cases"][case]["by_key"] = bk
+                parts.append("<h3>Error and wall time against the swept value</h3>"
+                             + _table(bk, cols))
             continue
         parts.append("<h3>Observed orders (coarse to fine)</h3>" + _table(conv))
         cheap = cheapest_runs(cdf)
@@ -628,6 +639,14 @@ def _sweep_lines(s: dict) -> list[str]:
         conv = c["conv"]
         lines.append(f"Case {case} (exact: {c['exact']}):")
         lines.append("")
+        bk = c.get("by_key")
+        if bk is not None and not bk.empty:
+            lines.append("| " + " | ".join(bk.columns) + " |")
+            lines.append("|" + "---|" * len(bk.columns))
+            for _, r in bk.iterrows():
+                lines.append("| " + " | ".join(_f(r[k], ".4g") for k in bk.columns) + " |")
+            lines.append("")
+            continue
         if conv is None or conv.empty:
             lines += ["(no errors)", ""]
             continue

@@ -55,17 +55,21 @@ PROFILES: dict[str, dict[str, Any]] = {
             "Every case of case5_dambreak at the paper resolution (dry bed dx = 0.5 m, wet "
             "beds dx = 1 m), the dry-bed resolution sweep `dx` (0.5, 0.25, 0.125 m), the "
             "wet-bed sweep `dx_wet` (2, 1, 0.5 m) for Du = 0 and Du = 100 (RKL2 diffusion), "
-            "and the lake at rest over a bump (100 gravity-wave crossings)."),
+            "and the lake at rest over a bump (100 gravity-wave crossings); a CFL sweep of 5b; cases "
+            "1, 2 and 4 at the paper resolution with the top-hat dx sweep; sensitivity sweeps "
+            "over Du and Manning n; the calibration examples."),
         "scenarios": {
             "case5_dambreak": {
                 "cases": {"dry_bed": {}, "wet_bed": {}, "wet_bed_du100": {}},
-                "sweeps": {"dx": {"cases": None}, "dx_wet": {"cases": None}},
+                "sweeps": {"dx": {"cases": None}, "dx_wet": {"cases": None},
+                           "cfl": {"cases": None}},
             },
             "lake_at_rest": {"cases": {"bump": {}}, "sweeps": {}},
             "case1_tophat": {"cases": {"tophat": {}, "tophat_sharp": {}}, "sweeps": {"dx": {"cases": None}}},
             "case2_unit_step": {"cases": {"du0": {}, "du2": {}, "du50": {}}, "sweeps": {}},
             "case4_bump": {"cases": {"bump": {}}, "sweeps": {}},
-            "sensitivity_unit_step": {"cases": {}, "sweeps": {"du": {"cases": None}}},
+            "sensitivity_unit_step": {"cases": {}, "sweeps": {"du": {"cases": None},
+                                                              "manning": {"cases": None}}},
         },
     },
     "full": {
