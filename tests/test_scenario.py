@@ -67,7 +67,7 @@ def error_of(fn, *args, **kw) -> str:
 def test_shipped_case5_loads():
     sf = load_scenario(CASE5)
     assert list(sf.cases) == ["dry_bed", "wet_bed", "wet_bed_du100"]
-    assert set(sf.sweeps) == {"dx", "dx_wet"}
+    assert set(sf.sweeps) == {"dx", "dx_wet", "cfl"}
     for name, scene in sf.cases.items():
         assert isinstance(scene, Scene)
         assert scene.name == name
