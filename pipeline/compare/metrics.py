@@ -568,6 +568,7 @@ def _bump_metrics(rec: dict, run: Run, i: int, t: float, g: float) -> None:
     he, ue = goutal_maurel(xg, q=q, h_out=h_out, g=g)
     _put(rec, "h", norms(hg, he))
     _put(rec, "u", norms(ug, ue))
+    rec["l1_h_domain_mean"] = float(np.mean(np.abs(np.nan_to_num(hg, nan=0.0) - he)))
     xs = goutal_maurel_jump(q=q, h_out=h_out, g=g)
     mid = 0.5 * (float(goutal_maurel(xs - 1e-6, q=q, h_out=h_out, g=g)[0])
                  + float(goutal_maurel(xs + 1e-6, q=q, h_out=h_out, g=g)[0]))

@@ -326,7 +326,62 @@ def cheapest_runs(cdf: pd.DataFrame, quantity: str = None) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _tophat_peers(df: pd.DataFrame, measured) -> str:
+def _advection_peers_figure(pcase, peers, ours, y_peer, y_ours, path, title, ylabel):
+    """Error against cells/particles and against wall time: the peers (case C or D of the
+    peers' table) as lines per scheme, this project's run(s) as black points."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(11, 4.2))
+    axes = fig.subplots(1, 2)
+    pp = peers[(peers["case"] == pcase) & np.isfinite(peers[y_peer]) & (peers[y_peer] > 0)]
+    for xcol, ax, xlabel in (("n_cells", axes[0], "cells / particles"),
+                             ("wall_s", axes[1], "wall time of the solve (s)")):
+        for (solver, scheme), g in pp.groupby(["solver", "scheme"]):
+            g = g.sort_values(xcol)
+            ax.plot(g[xcol], g[y_peer], "x--", lw=0.9, ms=4,
+                    label=f"{solver} {scheme.split('/')[0]}")
+        ok = ours[np.isfinite(ours[y_ours]) & (ours[y_ours] > 0)]
+        xo = ok["n_particles"] if xcol == "n_cells" else ok["wall_s"]
+        ax.plot(xo, ok[y_ours], "ko", ms=7, label="SPH (this project)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[1].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    return path
+
+
+def _read_advection_peers() -> pd.DataFrame:
+    src = importlib.resources.files("pipeline.report") / "reference" / PEERS_ADVECTION_CSV
+    with importlib.resources.as_file(src) as path:
+        return pd.read_csv(path)
+
+
+def _bump_peers(df: pd.DataFrame, job, out_dir: pathlib.Path, log) -> str:
+    """Case 4 beside the peers (case D: steady depth of the Goutal-Maurel bump)."""
+    peers = _read_advection_peers()
+    if "l1_h_domain_mean" not in df:
+        return ""
+    ours = df[df["t"] == df["t"].max()]
+    path = out_dir / job.scenario / "figures" / f"{_slug(job.name)}_peers.png"
+    f = _advection_peers_figure("D", peers, ours, "l1_h", "l1_h_domain_mean", path,
+                                "case 4: steady depth error beside the finite-volume peers (case D)",
+                                "(1/L) Σ|h - h_exact| dx (m)")
+    log(f"writing {f}")
+    return ("<h2>Beside the finite-volume peers (case D)</h2><p>Domain-mean absolute depth "
+            "error of the steady flow, as the peers report it; their notes give the jump "
+            "positions (data/reference/).</p>" + _img(_rel(f, out_dir / job.scenario), "peers"))
+
+
+def _tophat_peers(df: pd.DataFrame, measured, job=None, out_dir=None, log=print) -> str:
     """Case 1 beside the finite-volume peers (case C of the peers' table, 100 cells =
     this run's 100 particles), measured the same way: sum|C - C_exact| / sum|C_exact|."""
     import importlib.resources
@@ -346,7 +401,19 @@ def _tophat_peers(df: pd.DataFrame, measured) -> str:
                      "l1_c_rel": r.l1_c, "c_max": getattr(r, "c_peak_grid", np.nan),
                      "wall_s": r.wall_s})
     table = pd.DataFrame(rows).sort_values(["t", "l1_c_rel"])
-    return (f"<h2>Beside the finite-volume peers ({n} cells / particles)</h2>"
+    fig_html = ""
+    if job is not None:
+        allp = _read_advection_peers()
+        allp = allp[allp["t_end"] == float(df["t"].max())]
+        ours = df[df["t"] == df["t"].max()]
+        path = out_dir / job.scenario / "figures" / f"{_slug(job.name)}_peers.png"
+        f = _advection_peers_figure("C", allp, ours, "l1_c_rel", "l1_c", path,
+                                    f"case 1 at t = {df['t'].max():g} s: grid C error beside "
+                                    "the finite-volume peers (at the particles it is 0)",
+                                    "sum|C - C_exact| / sum|C_exact|")
+        log(f"writing {f}")
+        fig_html = _img(_rel(f, out_dir / job.scenario), "peers")
+    return (fig_html + f"<h2>Beside the finite-volume peers ({n} cells / particles)</h2>"
             "<p>Relative L1 of C, sum|C - C_exact| / sum|C_exact|; the peers on their cells "
             "(PyClaw, ANUGA; data/reference/), this project at the particles and on the "
             "output grid. Wall times from different runs of a shared 2-core machine: compare "
@@ -392,7 +459,9 @@ def _case_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, profile_name: 
         + "</ul>")
     parts.append("<h2>Errors and diagnostics</h2>" + _table(df, _CASE_COLUMNS))
     if exact == "tophat":
-        parts.append(_tophat_peers(df, measured))
+        parts.append(_tophat_peers(df, measured, job, out_dir, log))
+    if exact == "bump":
+        parts.append(_bump_peers(df, job, out_dir, log))
     if exact == "lake_at_rest":
         parts.append("<h2>Lake at rest: the exact solution is the initial state</h2>"
                      "<p>max_u: largest particle speed (m/s); linf_u: on the grid; eta_dev: "
