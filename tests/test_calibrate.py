@@ -99,3 +99,17 @@ def test_bad_csv_non_numeric(tmp_path):
     bad.write_text("t,x,C\n0,3000,zero\n")
     with pytest.raises(ValueError, match=r"bad\.csv: column C has non-numeric"):
         load_observations(bad)
+
+
+def test_coarse_scan_through_dask_gives_the_same_fit():
+    from distributed import Client, LocalCluster
+
+    from pipeline.calibrate import calibrate, forward_exact, load_observations
+
+    obs = load_observations("scenarios/observations/case2_stations.csv")
+    serial = calibrate(obs, forward_exact)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=":0") as cluster, Client(cluster) as client:
+        fanned = calibrate(obs, forward_exact, client=client)
+    assert fanned.Du == pytest.approx(serial.Du, rel=1e-9)
+    assert fanned.Du == pytest.approx(3.0, rel=0.01)

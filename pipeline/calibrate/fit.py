@@ -145,11 +145,15 @@ class CalibrationResult:
                 f"{self.n_obs} obs, {self.n_evaluations} forward runs, {self.wall_s:.1f} s")
 
 
-def calibrate(obs, forward, bounds=(0.1, 50.0), coarse=8, xatol=1e-4, h_logDu=0.05):
+def calibrate(obs, forward, bounds=(0.1, 50.0), coarse=8, xatol=1e-4, h_logDu=0.05,
+              client=None):
     """Fit Du in ``bounds`` (m^2/s) to ``obs`` (a ``load_observations`` DataFrame).
 
     ``forward(Du, times, stations)`` gives the predictions on the observation grid.
-    1. Coarse scan: ``coarse`` log-spaced Du values in ``bounds``.
+    1. Coarse scan: ``coarse`` log-spaced Du values in ``bounds``; with a dask
+       ``client`` (``distributed.Client``: a LocalCluster, a scheduler, a batch cluster)
+       the scan's forward runs fan out as one task each (``forward`` must pickle:
+       a module-level function or a ``functools.partial`` of one).
     2. ``minimize_scalar(method="bounded")`` on ln Du between the neighbours of the best
        coarse point (clipped to ``bounds``), to ``xatol`` in ln Du.
     3. Band from the curvature of SSR at the optimum (``CalibrationResult``).
@@ -169,6 +173,12 @@ def calibrate(obs, forward, bounds=(0.1, 50.0), coarse=8, xatol=1e-4, h_logDu=0.
         return cache[key]
 
     grid = np.linspace(lo, hi, max(int(coarse), 3))
+    if client is not None:
+        keys = [round(float(th), 12) for th in grid]
+        futs = client.map(forward, [math.exp(k) for k in keys], times=times, stations=stations,
+                          pure=False)
+        for k, fut in zip(keys, futs):
+            cache[k] = misfit(fut.result(), C)
     scan = np.array([f(th) for th in grid])
     k = int(np.nanargmin(scan))
     a, b = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]

@@ -25,7 +25,17 @@ def calibration_results(scenarios_dir="scenarios"):
     obs2 = load_observations(root / CASE2_OBS)
     solver = functools.partial(forward_solver, str(root / "scenarios/case2_unit_step.toml"), "du2",
                                extra_overrides=("numerics.dx=100.0",))
-    case2 = {"SPH solver, dx = 100 m": calibrate(obs2, solver, bounds=(0.1, 50.0), coarse=8),
+    from distributed import Client, LocalCluster
+
+    from ..simulation.warmup import compile_kernels
+
+    compile_kernels()            # workers load the kernels from numba's cache
+    # the coarse scan fans out through dask (one solver run per task); the bounded
+    # optimiser that refines it is sequential
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=":0") as cluster, Client(cluster) as client:
+        solved = calibrate(obs2, solver, bounds=(0.1, 50.0), coarse=8, client=client)
+    case2 = {"SPH solver, dx = 100 m": solved,
              "exact (Ogata-Banks + slug)": calibrate(obs2, forward_exact)}
     case3 = threshold_study(root / CASE3_OBS)
     return case2, case3
