@@ -95,7 +95,9 @@ def test_inflow_concentration_time_series():
     # particles at 200 m spacing; the boundary slug occupies [2000 - 1000, 2000) = 5 particles
     assert entered.sum() == 5
     bal = r.diagnostics["boundary_balance"][-1]["left"]
-    assert bal["solute_in"][0] == pytest.approx(1000.0 * 0.5, rel=0.21)   # 5 of 200 m x 0.5 m
+    # each entering particle carries m/rho_w = 0.5 m x 200 m; 5 of them with C = 1
+    assert bal["solute_in"][0] == pytest.approx(5 * 0.5 * 200.0, rel=1e-12)
+    assert bal["water_in"] == pytest.approx(10 * 0.5 * 200.0, rel=1e-12)     # 0.5 m/s x 4000 s
 
 
 def test_open_boundary_validation():

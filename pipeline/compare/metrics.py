@@ -509,7 +509,7 @@ def run_metrics(run_dir, scene=None, *, exact=..., reach_margin=None) -> dict:
         elif exact == "lake_at_rest":
             _lake_metrics(rec, run, i)
         elif exact in ("tophat", "unit_step"):
-            _advection_metrics(rec, run, i, float(t), exact)
+            _advection_metrics(rec, run, i, float(t), exact, g)
         elif exact == "bump":
             _bump_metrics(rec, run, i, float(t), g)
         rec["run_dir"] = str(run.path)
@@ -517,27 +517,48 @@ def run_metrics(run_dir, scene=None, *, exact=..., reach_margin=None) -> dict:
     return out
 
 
-def _uniform_flow(run: Run):
-    """(u, depth, initial tracer region and value) of a uniform-flow advection scene."""
-    p = run.parameters
+def advection_exact_profiles(exact: str, parameters: dict, x, t: float, g: float,
+                             tracer: str | None = None):
+    """``(h, u, C)`` of the exact solution of cases 1, 2 and 4 at ``x`` and time ``t``,
+    with its parameters read from a run's ``parameters`` (the uniform flow and the initial
+    tracer region for "tophat"/"unit_step"; the imposed discharge and outflow depth for
+    "bump"). ``C`` is None without a tracer. One place for the metrics and the figures."""
+    from ..exact import (goutal_maurel, pulsed_tracer, tophat, travel_time, unit_step)
+
+    x = np.asarray(x, float)
+    p = parameters
+    if exact == "bump":
+        q = float(p["boundary"]["left"]["discharge"])
+        h_out = float(p["boundary"]["right"]["depth"])
+        h, u = goutal_maurel(x, q=q, h_out=h_out, g=g)
+        c = None if tracer is None else pulsed_tracer(
+            x, t, lambda xx: travel_time(xx, q=q, h_out=h_out, g=g))
+        return h, u, c
     w = p["water"][0]
-    name = run.tracer_names[0]
-    reg = p["tracer"][name]["initial"][0]
-    return float(w["velocity"]), float(w["depth"]), name, tuple(reg["x"]), float(reg["value"])
+    u0, d0 = float(w["velocity"]), float(w["depth"])
+    c = None
+    if tracer is not None:
+        reg = p["tracer"][tracer]["initial"][0]
+        (a, b), c0 = reg["x"], float(reg["value"])
+        du = float(p["tracer"][tracer].get("Du", 0.0))
+        if exact == "tophat":
+            c = tophat(x, t, u0, a, b, c_in=c0, Du=du)
+        else:
+            c_b = float(p["boundary"]["left"]["tracer"][tracer])
+            c = unit_step(x, t, u0, du, c_boundary=c_b, slug=(a, b), c_slug=c0)
+    return np.full_like(x, d0), np.full_like(x, u0), c
 
 
-def _advection_metrics(rec: dict, run: Run, i: int, t: float, exact: str) -> None:
+def _advection_metrics(rec: dict, run: Run, i: int, t: float, exact: str, g: float) -> None:
     """Cases 1 and 2: C against the top hat / the unit step, at the particles (exact
     evaluated at each particle) and on the grid; flow uniformity; grid Peclet number."""
-    from ..exact import tophat, unit_step
-
-    u, d, name, (a, b), c0 = _uniform_flow(run)
+    name = run.tracer_names[0]
+    w = run.parameters["water"][0]
+    u, d = float(w["velocity"]), float(w["depth"])
     du = float(run.parameters["tracer"][name].get("Du", 0.0))
+
     def ex(x):
-        if exact == "tophat":
-            return tophat(x, t, u, a, b, c_in=c0, Du=du)
-        c_b = float(run.parameters["boundary"]["left"]["tracer"][name])
-        return unit_step(x, t, u, du, c_boundary=c_b, slug=(a, b), c_slug=c0)
+        return advection_exact_profiles(exact, run.parameters, x, t, g, tracer=name)[2]
     xp = run.particles["x"][:, i]
     ok = np.isfinite(xp)
     cp = run.particles[name][ok, i]
@@ -558,14 +579,14 @@ def _advection_metrics(rec: dict, run: Run, i: int, t: float, exact: str) -> Non
 def _bump_metrics(rec: dict, run: Run, i: int, t: float, g: float) -> None:
     """Case 4: steady depth against Goutal-Maurel, jump position, discharge uniformity away
     from the jump, and C against C_in(t - tau(x)) at the particles."""
-    from ..exact import goutal_maurel, goutal_maurel_jump, pulsed_tracer, travel_time
+    from ..exact import goutal_maurel, goutal_maurel_jump
 
     p = run.parameters
     q = float(p["boundary"]["left"]["discharge"])
     h_out = float(p["boundary"]["right"]["depth"])
     xg = run.grid["x"]
     hg, ug = run.grid["h"][i], run.grid["u"][i]
-    he, ue = goutal_maurel(xg, q=q, h_out=h_out, g=g)
+    he, ue, _ = advection_exact_profiles("bump", p, xg, t, g)
     _put(rec, "h", norms(hg, he))
     _put(rec, "u", norms(ug, ue))
     rec["l1_h_domain_mean"] = float(np.mean(np.abs(np.nan_to_num(hg, nan=0.0) - he)))
@@ -582,8 +603,7 @@ def _bump_metrics(rec: dict, run: Run, i: int, t: float, g: float) -> None:
     if name is not None:
         xp = run.particles["x"][:, i]
         ok = np.isfinite(xp)
-        tau = lambda x: travel_time(x, q=q, h_out=h_out, g=g)  # noqa: E731
-        ce = pulsed_tracer(xp[ok], t, tau)
+        ce = advection_exact_profiles("bump", p, xp[ok], t, g, tracer=name)[2]
         _put(rec, "c_particles", norms(run.particles[name][ok, i], ce))
         rec["c_min"] = float(np.nanmin(run.particles[name][ok, i]))
         rec["c_max"] = float(np.nanmax(run.particles[name][ok, i]))

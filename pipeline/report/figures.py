@@ -10,6 +10,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..compare import dambreak_parameters, exact_profiles, load_run
+from ..compare.metrics import advection_exact_profiles
 from ..exact import stoker_state
 
 __all__ = ["profile_figure", "sweep_error_figure", "peer_figure", "save"]
@@ -23,31 +24,6 @@ def save(fig: Figure, path) -> pathlib.Path:
     FigureCanvasAgg(fig)
     fig.savefig(path, dpi=100)
     return path
-
-
-def _advection_exact(exact, run, x, t, g):
-    """(h, u, C) of the exact solution of cases 1, 2 and 4 on ``x``."""
-    from ..exact import (goutal_maurel, pulsed_tracer, tophat, travel_time, unit_step)
-
-    p = run.parameters
-    if exact == "bump":
-        q = float(p["boundary"]["left"]["discharge"])
-        h_out = float(p["boundary"]["right"]["depth"])
-        h, u = goutal_maurel(x, q=q, h_out=h_out, g=g)
-        c = pulsed_tracer(x, t, lambda xx: travel_time(xx, q=q, h_out=h_out, g=g))
-        return h, u, c
-    w = p["water"][0]
-    name = run.tracer_names[0]
-    reg = p["tracer"][name]["initial"][0]
-    (a, b), c0 = reg["x"], float(reg["value"])
-    u0, d0 = float(w["velocity"]), float(w["depth"])
-    du = float(p["tracer"][name].get("Du", 0.0))
-    if exact == "tophat":
-        c = tophat(x, t, u0, a, b, c_in=c0, Du=du)
-    else:
-        c_b = float(p["boundary"]["left"]["tracer"][name])
-        c = unit_step(x, t, u0, du, c_boundary=c_b, slug=(a, b), c_slug=c0)
-    return np.full_like(x, d0), np.full_like(x, u0), c
 
 
 def _label_t(t: float) -> str:
@@ -73,7 +49,7 @@ def profile_figure(run_dir, t: float, exact: str | None, record: dict | None, pa
     if params is not None:
         he, ue, ce = exact_profiles(exact, params, xe, t, g, tracer=tracer)
     elif exact in ("tophat", "unit_step", "bump"):
-        he, ue, ce = _advection_exact(exact, run, xe, t, g)
+        he, ue, ce = advection_exact_profiles(exact, run.parameters, xe, t, g, tracer=tracer)
 
     rows = [("h", "depth h (m)"), ("u", "velocity u (m/s)")]
     if tracer:
