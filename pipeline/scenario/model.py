@@ -37,6 +37,7 @@ from pydantic import (
 )
 
 from . import fields as _fields
+from .compare import EXACT_SOLUTIONS, Compare  # noqa: F401  (the [case.compare] table)
 
 __all__ = [
     "ScenarioError",
@@ -448,16 +449,6 @@ def _normalise(v: Any) -> Any:
 
 def _canon_spec(v: Any) -> Any:
     return _fields.canonical_formula(v) if isinstance(v, str) else v
-
-
-EXACT_SOLUTIONS = ("ritter", "stoker", "lake_at_rest", "tophat", "unit_step", "bump")
-
-
-class Compare(_Model):
-    """How the report judges a run (not part of the run key: it changes no result)."""
-
-    exact: Optional[Literal[EXACT_SOLUTIONS]] = None
-    reach_margin: NonNegative = 20.0
 
 
 class Scene(_Model):
