@@ -112,7 +112,7 @@ def test_open_boundary_validation():
 
 
 def test_scalar_time_formulas_match_numexpr():
-    from pipeline.scenario.fields import evaluate_time, time_function
+    from pipeline.scenario.series import evaluate_time, time_function
 
     ts = np.linspace(0.0, 50.0, 501)
     for expr in ["where(t % 10.0 < 3.0, 1.0, 0.0)", "0.5*sin(2*pi*t/100) + 1",

@@ -17,7 +17,7 @@ from pipeline.scenario import (
     load_scene,
     region_mask,
 )
-from pipeline.scenario.fields import FormulaError, check_formula
+from pipeline.scenario.formula import FormulaError, check_formula
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE5 = ROOT / "scenarios" / "case5_dambreak.toml"

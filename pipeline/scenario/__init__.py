@@ -5,16 +5,25 @@
 ``expand_sweep(file, name)`` lists a sweep's runs. Bad input raises one
 :class:`ScenarioError` naming the file, the case, the key path, the value and what was
 expected. See ``docs/scenarios.md`` for the file format.
+
+Modules, each importing only those above it:
+
+* :mod:`.errors`     ScenarioError, SceneIssues, FormulaError; formatting of keys and values
+* :mod:`.formula`    the formula language (allow-listed syntax tree, numexpr, scalar closures)
+* :mod:`.series`     :class:`Series`: a value along an axis (number, formula, table), one evaluator
+* :mod:`.messages`   validation errors -> one message line each
+* :mod:`.overrides`  ``KEY=VALUE`` overrides of raw case tables
+* :mod:`.sections`   the parts of a scene (domain, bed, water, tracer, ..., boundaries)
+* :mod:`.compare`    the ``[case.compare]`` table
+* :mod:`.model`      :class:`Scene`: cross-checks, resolved values, run key
+* :mod:`.sweep`      :class:`Sweep`
+* :mod:`.load`       TOML files, CSV series, sweeps expanded
+
+The builders of a run's initial state from a scene (``initial_water``,
+``initial_tracer``, ``bed_elevation``, ``manning_n``) live in
+:mod:`pipeline.simulation.initial`; their names here are forwarded on first use.
 """
-from .fields import (
-    FormulaError,
-    bed_elevation,
-    evaluate,
-    initial_tracer,
-    initial_water,
-    manning_n,
-    region_mask,
-)
+from .errors import FormulaError, ScenarioError, SceneIssues
 from .load import (
     ScenarioFile,
     apply_overrides,
@@ -24,24 +33,38 @@ from .load import (
     parse_overrides,
     resolve_key,
 )
-from .model import (
+from .model import Scene
+from .sections import (
     BOUNDARY_KINDS,
     Bed,
+    Boundaries,
     Domain,
     Numerics,
+    OpenBoundary,
     Output,
     Physics,
-    ScenarioError,
-    Scene,
-    Sweep,
-    Table,
     Tracer,
     TracerRegion,
     WaterRegion,
+    region_mask,
 )
+from .series import (
+    Series,
+    SeriesT,
+    SeriesX,
+    Table,
+    TimeTable,
+    evaluate,
+    evaluate_time,
+    time_function,
+)
+from .sweep import Sweep
+
+_INITIAL = ("initial_water", "initial_tracer", "bed_elevation", "manning_n")
 
 __all__ = [
     "ScenarioError",
+    "SceneIssues",
     "Scene",
     "ScenarioFile",
     "Sweep",
@@ -53,7 +76,13 @@ __all__ = [
     "Physics",
     "Numerics",
     "Output",
+    "OpenBoundary",
+    "Boundaries",
+    "Series",
+    "SeriesX",
+    "SeriesT",
     "Table",
+    "TimeTable",
     "BOUNDARY_KINDS",
     "load_scenario",
     "load_scene",
@@ -62,10 +91,19 @@ __all__ = [
     "apply_overrides",
     "resolve_key",
     "evaluate",
+    "evaluate_time",
+    "time_function",
     "region_mask",
-    "initial_water",
-    "initial_tracer",
-    "bed_elevation",
-    "manning_n",
     "FormulaError",
+    *_INITIAL,
 ]
+
+
+def __getattr__(name: str):
+    """Forward the initial-state builders to :mod:`pipeline.simulation.initial` (imported
+    on first use, so that importing a scenario never imports the simulation)."""
+    if name in _INITIAL:
+        from importlib import import_module
+
+        return getattr(import_module("pipeline.simulation.initial"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,47 +1,40 @@
-"""Spatial fields of a scene: numbers, formulas in ``x`` (and ``y``), and tables.
+"""The formula language of scenario files: an allow-listed subset of Python expressions.
 
-A *field spec* is one of
+A formula string such as ``"where((x > 8) & (x < 12), 0.2 - 0.05*(x - 10)**2, 0.0)"`` is
+parsed with :mod:`ast` and every node is checked against an allow-list before anything
+is evaluated: the axis variables (``x`` and ``y`` for fields, ``t`` for time series),
+the constant ``pi``, numbers, arithmetic, comparisons, ``&``, ``|``, ``~`` and the
+element-wise functions in :data:`FUNCTIONS`. Nothing is ever passed to Python's
+``eval``. A checked formula is evaluated two ways that give the same numbers:
 
-* a number: the field is constant;
-* a formula string, e.g. ``"where((x > 8) & (x < 12), 0.2 - 0.05*(x - 10)**2, 0.0)"``,
-  evaluated with numexpr (never with Python's ``eval``) after its syntax tree has been
-  checked against an allow-list: variables ``x`` (and ``y``), the constant ``pi``,
-  numbers, arithmetic, comparisons, ``&``, ``|``, ``~`` and the functions in
-  :data:`FUNCTIONS`;
-* a table ``{x = [...], value = [...]}`` (``x`` strictly increasing), interpolated
-  linearly.
-
-Public helpers: :func:`evaluate`, :func:`check_formula`, :func:`canonical_formula`,
-:func:`region_mask`, :func:`bed_elevation`, :func:`manning_n`, :func:`initial_water`,
-:func:`initial_tracer`.
+* on arrays with numexpr (:func:`evaluate_formula`);
+* on one float by a tree of Python closures (:func:`scalar_formula`), fast enough to be
+  called every time step.
 """
 from __future__ import annotations
 
 import ast
 from functools import lru_cache
-from typing import TYPE_CHECKING, Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numexpr
 import numpy as np
 from numexpr import expressions as _ne_expressions
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .model import Scene
+from .errors import FormulaError
 
 __all__ = [
     "FUNCTIONS",
     "VARIABLES",
+    "TIME_VARIABLES",
     "CONSTANTS",
     "FormulaError",
+    "compile_formula",
     "check_formula",
     "canonical_formula",
     "formula_names",
-    "evaluate",
-    "region_mask",
-    "bed_elevation",
-    "manning_n",
-    "initial_water",
-    "initial_tracer",
+    "evaluate_formula",
+    "scalar_formula",
 ]
 
 # Element-wise numexpr functions a formula may call (reductions such as sum/max and the
@@ -56,7 +49,10 @@ _WANTED_FUNCTIONS = (
 FUNCTIONS: frozenset[str] = frozenset(
     f for f in _WANTED_FUNCTIONS if f in _ne_expressions.functions
 )
+#: Variables of a spatial field (``y`` is for 2D scenes: a 1D scene rejects it).
 VARIABLES: frozenset[str] = frozenset({"x", "y"})
+#: Variables of a time series.
+TIME_VARIABLES: frozenset[str] = frozenset({"t"})
 CONSTANTS: dict[str, float] = {"pi": float(np.pi)}
 
 _MAX_FORMULA_LENGTH = 4000
@@ -70,14 +66,11 @@ _OP_TEXT = {
 }
 
 
-class FormulaError(ValueError):
-    """A formula string that is not allowed or cannot be evaluated."""
-
-
-def _allowed_text() -> str:
+def _allowed_text(variables: frozenset[str]) -> str:
+    names = ", ".join(sorted(variables))
     return (
-        "allowed: variables x, y; constant pi; numbers; + - * / ** %; comparisons; "
-        "& | ~; functions " + ", ".join(sorted(FUNCTIONS))
+        f"allowed: variable{'s' if len(variables) > 1 else ''} {names}; constant pi; "
+        "numbers; + - * / ** %; comparisons; & | ~; functions " + ", ".join(sorted(FUNCTIONS))
     )
 
 
@@ -94,8 +87,11 @@ class _Normalise(ast.NodeTransformer):
         self.names: set[str] = set()
         self.variables = variables
 
+    def _allowed(self) -> str:
+        return _allowed_text(self.variables)
+
     def generic_visit(self, node: ast.AST) -> ast.AST:  # anything not listed below
-        raise FormulaError(f"{type(node).__name__} is not allowed in a formula; {_allowed_text()}")
+        raise FormulaError(f"{type(node).__name__} is not allowed in a formula; {self._allowed()}")
 
     def visit_Expression(self, node: ast.Expression) -> ast.AST:
         node.body = self.visit(node.body)
@@ -115,12 +111,12 @@ class _Normalise(ast.NodeTransformer):
             return node
         if node.id in FUNCTIONS:
             raise FormulaError(f"function {node.id!r} must be called, as in {node.id}(...)")
-        raise FormulaError(f"name {node.id!r} is not allowed in a formula; {_allowed_text()}")
+        raise FormulaError(f"name {node.id!r} is not allowed in a formula; {self._allowed()}")
 
     def visit_BinOp(self, node: ast.BinOp) -> ast.AST:
         if not isinstance(node.op, _BINOPS):
             op = _OP_TEXT.get(type(node.op), type(node.op).__name__)
-            raise FormulaError(f"operator {op!r} is not allowed in a formula; {_allowed_text()}")
+            raise FormulaError(f"operator {op!r} is not allowed in a formula; {self._allowed()}")
         node.left = self.visit(node.left)
         node.right = self.visit(node.right)
         return node
@@ -171,7 +167,7 @@ class _Normalise(ast.NodeTransformer):
             )
         name = node.func.id
         if name not in FUNCTIONS:
-            raise FormulaError(f"function {name!r} is not allowed in a formula; {_allowed_text()}")
+            raise FormulaError(f"function {name!r} is not allowed in a formula; {self._allowed()}")
         if node.keywords:
             raise FormulaError(f"keyword arguments are not allowed in a formula ({name}(...))")
         args = []
@@ -184,8 +180,9 @@ class _Normalise(ast.NodeTransformer):
 
 
 @lru_cache(maxsize=1024)
-def _compile(expr: str, variables: frozenset[str] = VARIABLES) -> tuple[str, frozenset[str]]:
-    """Return (numexpr text, names used) for a formula, or raise FormulaError."""
+def compile_formula(expr: str, variables: frozenset[str] = VARIABLES) -> tuple[str, frozenset[str]]:
+    """Return (numexpr text, names used) for a formula in ``variables``, or raise
+    :class:`FormulaError`."""
     if not isinstance(expr, str):
         raise FormulaError(f"a formula must be a string, got {type(expr).__name__}")
     if len(expr) > _MAX_FORMULA_LENGTH:
@@ -203,191 +200,50 @@ def _compile(expr: str, variables: frozenset[str] = VARIABLES) -> tuple[str, fro
     return text, frozenset(norm.names)
 
 
-def check_formula(expr: str) -> str:
+def check_formula(expr: str, variables: frozenset[str] = VARIABLES) -> str:
     """Check a formula's syntax and names (raise :class:`FormulaError`); return it unchanged."""
-    text, names = _compile(expr)
+    compile_formula(expr, variables)
     # One evaluation on a tiny sample catches what the parser cannot (wrong argument
     # counts, operand types). Values themselves are checked by the caller over a region.
     sample = np.linspace(0.0, 1.0, 3)
-    _run(text, names, sample, sample if "y" in names else None, expr)
+    evaluate_formula(expr, {v: sample for v in variables}, sample.shape, variables)
     return expr
 
 
-def canonical_formula(expr: str) -> str:
+def canonical_formula(expr: str, variables: frozenset[str] = VARIABLES) -> str:
     """A normalised spelling of a formula (same text for ``0.5*x`` and ``5e-1 * x``)."""
-    return _compile(expr)[0]
+    return compile_formula(expr, variables)[0]
 
 
-def formula_names(expr: str) -> frozenset[str]:
+def formula_names(expr: str, variables: frozenset[str] = VARIABLES) -> frozenset[str]:
     """Variables, constants and functions a formula uses."""
-    return _compile(expr)[1]
+    return compile_formula(expr, variables)[1]
 
 
-def _run(text: str, names: frozenset[str], x: np.ndarray, y: np.ndarray | None, expr: str) -> np.ndarray:
-    local: dict[str, Any] = {"x": x}
-    if "y" in names:
-        if y is None:
-            raise FormulaError(f"formula {expr!r} uses y, but the scene is one-dimensional")
-        local["y"] = y
-    local.update(CONSTANTS)
-    local = {k: v for k, v in local.items() if k in names}
+def evaluate_formula(expr: str, env: Mapping[str, Any], shape: tuple,
+                     variables: frozenset[str] = VARIABLES) -> np.ndarray:
+    """Evaluate a formula with numexpr; ``env`` maps the variables given to arrays that
+    broadcast to ``shape``. A variable the formula uses but ``env`` lacks (``y`` in a 1D
+    scene) is an error. Returns a float64 array of ``shape``."""
+    text, names = compile_formula(expr, variables)
+    local: dict[str, Any] = {}
+    for name in sorted(names & variables):
+        if env.get(name) is None:
+            raise FormulaError(f"formula {expr!r} uses {name}, but the scene is one-dimensional")
+        local[name] = env[name]
+    local.update({k: v for k, v in CONSTANTS.items() if k in names})
     try:
         with np.errstate(all="ignore"):
             out = numexpr.evaluate(text, local_dict=local, global_dict={})
-    except FormulaError:
-        raise
     except Exception as exc:  # numexpr raises several types (TypeError, ValueError, ...)
         raise FormulaError(f"formula {expr!r} cannot be evaluated: {exc}") from None
     out = np.asarray(out)
     if np.iscomplexobj(out):
         raise FormulaError(f"formula {expr!r} gives complex values")
-    return out
+    return np.array(np.broadcast_to(out, shape), dtype=np.float64)
 
 
-def _is_table(spec: Any) -> bool:
-    if isinstance(spec, Mapping):
-        return set(spec) == {"x", "value"}
-    return hasattr(spec, "x") and hasattr(spec, "value")
-
-
-def evaluate(spec: Any, x: Any, y: Any = None) -> np.ndarray:
-    """Evaluate a field spec at positions ``x`` (and ``y``); float64 array shaped like ``x``.
-
-    ``spec`` is a number, a formula string or a table (a :class:`~pipeline.scenario.model.Table`
-    or a mapping ``{"x": [...], "value": [...]}``; linear interpolation, constant beyond the
-    ends). Raises :class:`FormulaError` for a bad formula.
-    """
-    xa = np.asarray(x, dtype=np.float64)
-    ya = None if y is None else np.broadcast_to(np.asarray(y, dtype=np.float64), xa.shape)
-    if isinstance(spec, bool):
-        raise FormulaError("a field must be a number, a formula or a table, not a boolean")
-    if isinstance(spec, (int, float, np.integer, np.floating)):
-        return np.full(xa.shape, float(spec), dtype=np.float64)
-    if isinstance(spec, str):
-        text, names = _compile(spec)
-        out = _run(text, names, xa, ya, spec)
-        return np.array(np.broadcast_to(out, xa.shape), dtype=np.float64)
-    if _is_table(spec):
-        if isinstance(spec, Mapping):
-            tx, tv = spec["x"], spec["value"]
-        else:
-            tx, tv = spec.x, spec.value
-        tx = np.asarray(tx, dtype=np.float64)
-        tv = np.asarray(tv, dtype=np.float64)
-        return np.interp(xa, tx, tv)
-    raise FormulaError(
-        f"a field must be a number, a formula string or a table {{x = [...], value = [...]}}; "
-        f"got {type(spec).__name__}"
-    )
-
-
-def region_mask(x_range: Any, x: Any) -> np.ndarray:
-    """Boolean mask of ``x_range[0] <= x <= x_range[1]`` (inclusive, with a round-off margin)."""
-    a, b = float(x_range[0]), float(x_range[1])
-    tol = 1e-12 * max(1.0, abs(a), abs(b))
-    xa = np.asarray(x, dtype=np.float64)
-    return (xa >= a - tol) & (xa <= b + tol)
-
-
-def bed_elevation(scene: "Scene", x: Any) -> np.ndarray:
-    """Bed elevation b(x), m."""
-    return evaluate(scene.bed.elevation, x)
-
-
-def manning_n(scene: "Scene", x: Any) -> np.ndarray:
-    """Manning roughness n(x), s m^-1/3."""
-    return evaluate(scene.bed.manning_n, x)
-
-
-def initial_water(scene: "Scene", x: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Initial ``(depth, velocity, wet_mask)`` at positions ``x``.
-
-    Water regions are applied in order, later ones overriding earlier ones where they
-    overlap. A region given by ``surface`` gets ``depth = max(surface - bed, 0)``.
-    Outside every region (and wherever the depth is 0) the water is absent: depth 0 and
-    velocity 0.
-    """
-    xa = np.asarray(x, dtype=np.float64)
-    depth = np.zeros(xa.shape)
-    velocity = np.zeros(xa.shape)
-    bed = None
-    for region in scene.water:
-        m = region_mask(region.x, xa)
-        if not m.any():
-            continue
-        xm = xa[m]
-        if region.depth is not None:
-            d = evaluate(region.depth, xm)
-        else:
-            if bed is None:
-                bed = bed_elevation(scene, xa)
-            d = evaluate(region.surface, xm) - bed[m]
-        depth[m] = np.clip(d, 0.0, None)
-        velocity[m] = evaluate(region.velocity, xm)
-    wet = depth > 0.0
-    velocity[~wet] = 0.0
-    return depth, velocity, wet
-
-
-def initial_tracer(scene: "Scene", name: str, x: Any) -> np.ndarray:
-    """Initial concentration (kg m^-3) of tracer ``name`` at positions ``x``."""
-    try:
-        tracer = scene.tracer[name]
-    except KeyError:
-        known = ", ".join(scene.tracer) or "none"
-        raise KeyError(f"scene {scene.name!r} has no tracer {name!r} (tracers: {known})") from None
-    xa = np.asarray(x, dtype=np.float64)
-    c = np.full(xa.shape, float(tracer.background))
-    for region in tracer.initial:
-        m = region_mask(region.x, xa)
-        if m.any():
-            c[m] = evaluate(region.value, xa[m])
-    return c
-
-
-# --------------------------------------------------------------------------- time series
-
-TIME_VARIABLES: frozenset[str] = frozenset({"t"})
-
-
-def _is_time_table(spec: Any) -> bool:
-    if isinstance(spec, Mapping):
-        return set(spec) == {"t", "value"}
-    return hasattr(spec, "t") and hasattr(spec, "value")
-
-
-def check_time_formula(expr: str) -> str:
-    """Check a formula in ``t`` (a boundary time series); return it unchanged."""
-    text, names = _compile(expr, TIME_VARIABLES)
-    evaluate_time(expr, np.linspace(0.0, 1.0, 3))
-    return expr
-
-
-def evaluate_time(spec: Any, t: Any) -> np.ndarray:
-    """Evaluate a boundary time series at times ``t`` (s): a number, a formula in ``t``
-    (e.g. ``"where(t % 10 < 3, 1.0, 0.0)"``, numexpr after the allow-list check) or a table
-    ``{t = [...], value = [...]}`` (linear, constant beyond the ends)."""
-    ta = np.asarray(t, dtype=np.float64)
-    if isinstance(spec, bool):
-        raise FormulaError("a time series must be a number, a formula in t or a table")
-    if isinstance(spec, (int, float, np.integer, np.floating)):
-        return np.full(ta.shape, float(spec))
-    if isinstance(spec, str):
-        text, names = _compile(spec, TIME_VARIABLES)
-        local = {k: v for k, v in {"t": ta, **CONSTANTS}.items() if k in names}
-        try:
-            with np.errstate(all="ignore"):
-                out = numexpr.evaluate(text, local_dict=local, global_dict={})
-        except Exception as exc:
-            raise FormulaError(f"formula {spec!r} cannot be evaluated: {exc}") from None
-        return np.array(np.broadcast_to(out, ta.shape), dtype=np.float64)
-    if _is_time_table(spec):
-        tt = np.asarray(spec["t"] if isinstance(spec, Mapping) else spec.t, dtype=np.float64)
-        tv = np.asarray(spec["value"] if isinstance(spec, Mapping) else spec.value, dtype=np.float64)
-        return np.interp(ta, tt, tv)
-    raise FormulaError("a time series must be a number, a formula in t or a table "
-                       "{t = [...], value = [...]}")
-
+# --------------------------------------------------------------------------- scalar path
 
 _SCALAR_BINOPS = {
     ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
@@ -429,19 +285,20 @@ def _scalar_closure(node: ast.AST):
         if node.func.id == "where":
             c, a, b = args
             return lambda env: a(env) if c(env) else b(env)
-        fn = getattr(np, {"arctan2": "arctan2"}.get(node.func.id, node.func.id))
+        fn = getattr(np, node.func.id)
         return lambda env: fn(*(g(env) for g in args))
     raise FormulaError(f"cannot evaluate {type(node).__name__} as a scalar")
 
 
-def time_function(expr: str):
-    """A fast scalar evaluator t -> float of a checked formula in ``t`` (for boundary time
-    series evaluated every step; same allow-list as numexpr's path, no eval)."""
-    text, _ = _compile(expr, TIME_VARIABLES)
+def scalar_formula(expr: str, variable: str,
+                   variables: frozenset[str] | None = None) -> Callable[[float], float]:
+    """A fast scalar evaluator ``v -> float`` of a checked formula in one ``variable``
+    (same allow-list and numbers as :func:`evaluate_formula`, no eval)."""
+    text, _ = compile_formula(expr, variables if variables is not None else frozenset({variable}))
     f = _scalar_closure(ast.parse(text, mode="eval"))
     env = dict(CONSTANTS)
 
-    def at(t):
-        env["t"] = float(t)
+    def at(v):
+        env[variable] = float(v)
         return float(f(env))
     return at

@@ -1,0 +1,242 @@
+"""The parts of a scene (pydantic v2, frozen, unknown keys forbidden) and their value types.
+
+* :class:`Domain`       ``x`` (x_min, x_max), ``left``, ``right`` (boundary kinds)
+* :class:`Bed`          ``elevation``, ``manning_n`` (field series), ``dx_b`` (m or None)
+* :class:`WaterRegion`  ``x``, ``depth`` | ``surface``, ``velocity``
+* :class:`Tracer`       ``Du``, ``background``, ``initial`` (tuple of :class:`TracerRegion`:
+  ``x``, ``value``)
+* :class:`Physics`      ``g``, ``rho_w``
+* :class:`Numerics`     ``dx``, ``cfl``, ``dt_initial``, ``h_factor``, ``h_max_factor``,
+  ``newton_tol``, ``artificial_viscosity``, ``max_steps``, ``relax_time``, ``diffusion``
+* :class:`Output`       ``times``, ``grid_dx``, ``t_end``, ``interpolation``
+* :class:`OpenBoundary` what an open section imposes (time series); :class:`Boundaries`
+
+Field values are :data:`~pipeline.scenario.series.FieldSpec` (number, formula in x,
+table), boundary values :data:`~pipeline.scenario.series.TimeSpec` (the same in t), held
+as written; :class:`~pipeline.scenario.series.SeriesX` / ``SeriesT`` evaluate them.
+Optional values left out are ``None``.
+Each part checks itself; what needs the whole scene is checked by
+:class:`~pipeline.scenario.model.Scene`.
+"""
+from __future__ import annotations
+
+import keyword
+from typing import Annotated, Any, Literal, Optional
+
+import numpy as np
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, Strict, model_validator
+
+from .errors import SceneIssues
+from .series import FieldSpec, Finite, TimeSpec
+
+__all__ = [
+    "BoundaryKind",
+    "BOUNDARY_KINDS",
+    "RESERVED_NAMES",
+    "SECTIONS",
+    "CaseName",
+    "Domain",
+    "Bed",
+    "WaterRegion",
+    "TracerRegion",
+    "Tracer",
+    "Physics",
+    "Numerics",
+    "Output",
+    "OpenBoundary",
+    "Boundaries",
+    "region_mask",
+    "inside",
+]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+Positive = Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Strict(), Field(ge=0, allow_inf_nan=False)]
+
+#: Boundary kinds: a wall (mirror particles) or an open section (buffer particles whose
+#: state comes from the Riemann invariants, MODEL.md section 7).
+BoundaryKind = Literal["wall", "inflow", "outflow"]
+BOUNDARY_KINDS: tuple[str, ...] = ("wall", "inflow", "outflow")
+
+#: Names a tracer may not take (output variables and coordinates).
+RESERVED_NAMES = frozenset({"h", "u", "v", "b", "eta", "x", "y", "time", "manning_n"})
+
+
+# --------------------------------------------------------------------------- regions
+
+def _tolerance(a: float, b: float) -> float:
+    return 1e-12 * max(1.0, abs(a), abs(b))
+
+
+def region_mask(x_range: Any, x: Any) -> np.ndarray:
+    """Boolean mask of ``x_range[0] <= x <= x_range[1]`` (inclusive, with a round-off margin)."""
+    a, b = float(x_range[0]), float(x_range[1])
+    tol = _tolerance(a, b)
+    xa = np.asarray(x, dtype=np.float64)
+    return (xa >= a - tol) & (xa <= b + tol)
+
+
+def inside(r: tuple[float, float], d: tuple[float, float]) -> bool:
+    """Whether the interval ``r`` lies inside ``d`` (same round-off margin as :func:`region_mask`)."""
+    tol = _tolerance(*d)
+    return r[0] >= d[0] - tol and r[1] <= d[1] + tol
+
+
+def _check_range(v: tuple[float, float]) -> tuple[float, float]:
+    if not v[0] < v[1]:
+        raise ValueError("expected [x_min, x_max] with x_min < x_max")
+    return v
+
+
+XRange = Annotated[tuple[Finite, Finite], AfterValidator(_check_range)]
+
+
+def _check_name(v: str) -> str:
+    if not v.isidentifier() or keyword.iskeyword(v):
+        raise ValueError("a tracer name must be a valid identifier (letters, digits, _)")
+    if v in RESERVED_NAMES:
+        raise ValueError(
+            "a tracer name must not clash with " + ", ".join(sorted(RESERVED_NAMES))
+        )
+    return v
+
+
+TracerName = Annotated[str, AfterValidator(_check_name)]
+CaseName = Annotated[str, Strict(), Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*$")]
+
+
+# --------------------------------------------------------------------------- boundaries
+
+class OpenBoundary(_Model):
+    """What an open section imposes (MODEL.md section 7). Velocities and discharges are
+    along +x. Inflow, subcritical: ``velocity`` or ``discharge`` (depth from the outgoing
+    Riemann invariant); inflow, supercritical: ``depth`` too. Outflow, subcritical:
+    ``depth`` (velocity from the invariant); outflow, supercritical: nothing. A choice the
+    local regime cannot accept is reported once per run as a warning (see README)."""
+
+    velocity: Optional[TimeSpec] = None
+    discharge: Optional[TimeSpec] = None
+    depth: Optional[TimeSpec] = None
+    tracer: dict[str, TimeSpec] = {}
+    buffer_layers: Annotated[int, Strict(), Field(ge=2, le=50)] = 4
+
+
+class Boundaries(_Model):
+    left: Optional[OpenBoundary] = None
+    right: Optional[OpenBoundary] = None
+
+
+# --------------------------------------------------------------------------- sections
+
+class Domain(_Model):
+    x: XRange
+    left: BoundaryKind = "wall"
+    right: BoundaryKind = "wall"
+
+    @property
+    def x_min(self) -> float:
+        return self.x[0]
+
+    @property
+    def x_max(self) -> float:
+        return self.x[1]
+
+    @property
+    def length(self) -> float:
+        return self.x[1] - self.x[0]
+
+
+class Bed(_Model):
+    elevation: FieldSpec = 0.0
+    manning_n: FieldSpec = 0.0
+    dx_b: Optional[Positive] = None
+
+
+class WaterRegion(_Model):
+    x: XRange
+    depth: Optional[FieldSpec] = None
+    surface: Optional[FieldSpec] = None
+    velocity: FieldSpec = 0.0
+
+    @model_validator(mode="after")
+    def _one_of(self) -> "WaterRegion":
+        if (self.depth is None) == (self.surface is None):
+            raise ValueError(
+                "give exactly one of depth (m) or surface (free-surface level eta, m)"
+            )
+        return self
+
+
+class TracerRegion(_Model):
+    x: XRange
+    value: FieldSpec
+
+
+class Tracer(_Model):
+    Du: NonNegative = 0.0
+    background: NonNegative = 0.0
+    initial: tuple[TracerRegion, ...] = ()
+
+
+class Physics(_Model):
+    g: Positive = 9.81
+    rho_w: Positive = 1000.0
+
+
+class Numerics(_Model):
+    dx: Positive
+    cfl: Annotated[float, Strict(), Field(gt=0, le=1, allow_inf_nan=False)] = 0.25
+    dt_initial: Optional[Positive] = None
+    h_factor: Positive = 1.3
+    h_max_factor: Annotated[float, Strict(), Field(ge=1, allow_inf_nan=False)] = 25.0
+    newton_tol: Positive = 1e-6
+    artificial_viscosity: Annotated[bool, Strict()] = True
+    max_steps: Annotated[int, Strict(), Field(gt=0)] = 10_000_000
+    relax_time: NonNegative = 0.0
+    diffusion: Literal["explicit", "rkl2"] = "explicit"
+
+
+GridMethod = Literal["shepard", "sharp", "summation", "blend"]
+
+
+class Output(_Model):
+    times: tuple[NonNegative, ...] = ()
+    grid_dx: Optional[Positive] = None
+    t_end: Optional[Positive] = None
+    #: per-variable grid interpolation (variable -> method); defaults: h "blend", others
+    #: "shepard". "sharp": each grid point takes the value of the particle whose Lagrangian
+    #: cell (the nearest particle in 1D) holds it, which keeps fronts as sharp as the particles.
+    interpolation: dict[str, GridMethod] = {}
+
+    @model_validator(mode="after")
+    def _check(self) -> "Output":
+        issues = []
+        t = self.times
+        if any(b <= a for a, b in zip(t, t[1:])):
+            issues.append((("times",), list(t), "output times must be strictly increasing"))
+        if self.t_end is None and not t:
+            issues.append(((), ..., "give output.times or output.t_end"))
+        if self.t_end is None and t and max(t) <= 0:
+            issues.append((("times",), list(t), "need a time > 0 (or set output.t_end)"))
+        if self.t_end is not None:
+            late = [x for x in t if x > self.t_end]
+            if late:
+                issues.append((("times",), list(t),
+                               f"output times must lie within [0, t_end = {self.t_end!r}]"))
+        if issues:
+            raise SceneIssues(issues)
+        return self
+
+
+#: The plain sections of a case table, by key.
+SECTIONS: dict[str, type[BaseModel]] = {
+    "domain": Domain,
+    "bed": Bed,
+    "physics": Physics,
+    "numerics": Numerics,
+    "output": Output,
+}
