@@ -99,3 +99,18 @@ def test_scenes_hold_specs_as_written_and_keys_round_trip():
             for w in scene.water:
                 for spec in (w.depth, w.surface, w.velocity):
                     assert spec is None or isinstance(spec, (float, str, Table))
+
+
+def test_csv_series_with_text_is_one_clear_line(tmp_path):
+    import shutil
+
+    from pipeline.scenario import ScenarioError, load_scene
+
+    scen = tmp_path / "case2.toml"
+    shutil.copy(ROOT / "scenarios" / "case2_unit_step.toml", scen)
+    (tmp_path / "bad.csv").write_text("t,C\n0,1\n10,x\n")
+    with pytest.raises(ScenarioError) as info:
+        load_scene(scen, "du0", ['boundary.left.tracer.C={csv = "bad.csv", column = "C"}'])
+    (line,) = info.value.lines
+    assert "case2.toml: case 'du0': boundary.left.tracer.C:" in line and "bad.csv" in line
+    assert "must hold numbers" in line

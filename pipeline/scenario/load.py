@@ -202,7 +202,11 @@ def _csv_series(spec: Any, base: Path, where: str, prefix: str, label: str) -> A
     if missing:
         raise_lines([f"{prefix}{where}: {f} has no column(s) {', '.join(missing)} "
                 f"(columns: {', '.join(map(str, df.columns))})"], label)
-    return {"t": [float(v) for v in df[tcol]], "value": [float(v) for v in df[col]]}
+    try:
+        return {"t": [float(v) for v in df[tcol]], "value": [float(v) for v in df[col]]}
+    except ValueError as exc:
+        raise_lines([f"{prefix}{where}: {f}: columns {tcol}, {col} must hold numbers ({exc})"],
+                    label)
 
 
 def _read_csv_series(raw: dict, base: Path, prefix: str, label: str) -> dict:
