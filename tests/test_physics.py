@@ -10,7 +10,8 @@ from pipeline.runner import run_to_files
 from pipeline.scenario import load_scene
 from pipeline.scenario.model import Scene
 from pipeline.simulation import Simulation, SimulationError, run_scene
-from pipeline.sph.bed import bed_at_particles
+from pipeline.sph.line.bottom import BedLine, bed_at_particles
+from pipeline.sph.state import allocate_state
 
 
 def _scene(**over):
@@ -62,10 +63,15 @@ def _bed(x, dxb=0.5, hb=0.65):
     xb = -3.0 + np.arange(60) * dxb
     b_bp = 0.1 + 0.03 * xb
     n_bp = np.full_like(xb, 0.02)
-    b, dbdx, nman = np.zeros_like(x), np.zeros_like(x), np.zeros_like(x)
-    bed_at_particles(x.size, x, xb[0], dxb, hb, b_bp, n_bp, b, dbdx, nman,
-                     np.zeros(xb.size, np.bool_))
-    return b, dbdx, nman
+    return _bed_sums(x, BedLine(xb[0], dxb, hb, b_bp, n_bp, np.zeros(xb.size, np.bool_)))
+
+
+def _bed_sums(x, bed):
+    """(b, db/dx, n) at positions x from the bottom particles ``bed``."""
+    p = allocate_state(x.size, 1, 0)
+    p.x[:] = x
+    bed_at_particles(x.size, p, bed)
+    return p.b, p.grad_b, p.nman
 
 
 def test_corrected_bed_gradient_exact_for_linear_bed():
@@ -79,7 +85,7 @@ def test_corrected_bed_gradient_exact_for_linear_bed():
 
 
 def test_flat_stretches_skip_the_sums_with_the_same_values():
-    from pipeline.sph.bed import flat_bottom
+    from pipeline.sph.line.bottom import flat_bottom
 
     dxb, hb = 0.5, 0.65
     xb = -3.0 + np.arange(80) * dxb
@@ -88,9 +94,7 @@ def test_flat_stretches_skip_the_sums_with_the_same_values():
     x = np.linspace(0.0, 35.0, 301)
     out = []
     for flat in (np.zeros(xb.size, np.bool_), flat_bottom(b_bp, n_bp, dxb, hb)):
-        b, dbdx, nman = np.zeros_like(x), np.zeros_like(x), np.zeros_like(x)
-        bed_at_particles(x.size, x, xb[0], dxb, hb, b_bp, n_bp, b, dbdx, nman, flat)
-        out.append((b, dbdx, nman))
+        out.append(_bed_sums(x, BedLine(xb[0], dxb, hb, b_bp, n_bp, flat)))
     assert flat_bottom(b_bp, n_bp, dxb, hb).sum() > 40
     for full, fast in zip(*out):
         np.testing.assert_allclose(fast, full, atol=1e-15)
@@ -157,11 +161,11 @@ def test_unstable_run_stops_with_clear_message_and_keeps_partial_files(tmp_path,
     real_drift = model_mod.drift
     state = {"calls": 0}
 
-    def drift_then_nan(n, x, v, dt, rho, drho):
-        real_drift(n, x, v, dt, rho, drho)
+    def drift_then_nan(n, p, dt, drho):
+        real_drift(n, p, dt, drho)
         state["calls"] += 1
         if state["calls"] == 12:
-            v[3] = np.nan
+            p.v[3] = np.nan
 
     monkeypatch.setattr(model_mod, "drift", drift_then_nan)
     with pytest.raises(SimulationError) as err:

@@ -1,4 +1,4 @@
-"""Particle fields interpolated to a regular grid (the numba sums live in ``sph.interpolate``).
+"""Particle fields interpolated to a regular grid (the numba sums live in ``sph.line.scatter``).
 
 Methods, chosen per variable:
 
@@ -20,7 +20,7 @@ Grid points that no particle's kernel reaches are dry: every field is NaN there.
 """
 import numpy as np
 
-from ..sph.interpolate import scatter_sums
+from ..sph.line.scatter import scatter_sums
 
 DEFAULT_METHODS = {"h": "blend"}
 

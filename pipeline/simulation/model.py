@@ -14,15 +14,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..scenario.fields import evaluate, initial_tracer, initial_water
-from ..sph.bed import add_bed_slope, bed_at_particles, flat_bottom
+from ..scenario.fields import evaluate
+from ..scenario.fields import initial_tracer, initial_water
+from ..sph.bed import add_bed_slope
 from ..sph.density import summation_density
-from ..sph.kernels import lattice_sum
 from ..sph.integrate import drift, kick, kick_scalar, kick_with_friction, stable_dt
+from ..sph.kernels import lattice_sum
+from ..sph.line.bottom import bed_at_particles, bed_line
+from ..sph.line.walls import make_ghosts, reflect_through_walls, sync_ghost_field, sync_ghosts
 from ..sph.momentum import gather_pair_fields, internal_acceleration, pair_coefficients
-from ..sph.neighbours import allocate_cells, build_cells, cell_max_h, gather_sorted
+from ..sph.neighbours import build_cells, cell_max_h, gather_sorted, make_cells, resize_cells
+from ..sph.state import (FLUID, INACTIVE, SCRATCH, STATE, allocate_scratch, allocate_state,
+                         resize, take)
 from ..sph.transport import diffusion_rate, rkl2_coefficients, rkl2_stage, rkl2_stages
-from ..sph.walls import make_ghosts, reflect_through_walls, sync_ghost_field, sync_ghosts
 
 TERM_DENSITY = "density_summation_variable_h"
 TERM_PRESSURE = "pressure_variational"
@@ -35,45 +39,34 @@ TERM_WALLS = "wall_mirror_particles"
 TERM_OPEN = "open_boundaries_riemann"
 
 
-@dataclass
 class Particles:
-    """Structure-of-arrays particle state. Active particles in ``0..n-1`` with ``kind``
-    0 = fluid, 1/2 = buffer of the left/right open section, -1 = inactive (mass 0, removed
-    at the next compaction); ghosts (wall mirrors) in ``n..n+ng-1``."""
+    """The particles of a run: the declared state (``sph.state.STATE``) and the scratch
+    arrays of a step (``sph.state.SCRATCH``), each field readable as an attribute
+    (``p.x``, ``p.rho``, ...). Active particles are ``0..n-1`` (kinds in ``sph.state``);
+    wall ghosts follow in ``n..n+ng-1``."""
 
-    n: int
-    kind: np.ndarray
-    x: np.ndarray
-    v: np.ndarray
-    m: np.ndarray
-    rho: np.ndarray
-    h: np.ndarray
-    beta: np.ndarray
-    h0: np.ndarray
-    rho0: np.ndarray
-    h_cap: np.ndarray
-    reach: np.ndarray
-    capped: np.ndarray
-    acc: np.ndarray
-    drho: np.ndarray
-    inv_h: np.ndarray
-    xs: np.ndarray      # xs, ms, vs, rhos, ihs, pcs, css: fields in cell order
-    ms: np.ndarray
-    vs: np.ndarray
-    rhos: np.ndarray
-    ihs: np.ndarray
-    pcs: np.ndarray
-    css: np.ndarray
-    pc: np.ndarray
-    csnd: np.ndarray
-    b: np.ndarray
-    dbdx: np.ndarray
-    nman: np.ndarray
-    src: np.ndarray
-    conc: np.ndarray   # (ntracer, capacity)
-    dcdt: np.ndarray   # (ntracer, capacity)
-    ids: np.ndarray
-    ng: int = 0
+    def __init__(self, n, capacity, ndim, ntracer):
+        self.n = n
+        self.ng = 0
+        self._bind(allocate_state(capacity, ndim, ntracer), allocate_scratch(capacity, ndim, ntracer))
+
+    def _bind(self, state, scratch):
+        self.state = state
+        self.scratch = scratch
+        self.__dict__.update(state._asdict())
+        self.__dict__.update(scratch._asdict())
+
+    @property
+    def capacity(self):
+        return self.state.x.shape[0]
+
+    def resize(self, capacity):
+        self._bind(resize(self.state, capacity, STATE), resize(self.scratch, capacity, SCRATCH))
+
+    def take(self, keep):
+        take(self.state, STATE, keep)
+        take(self.scratch, SCRATCH, keep)
+        self.n = keep.size
 
 
 @dataclass
@@ -92,12 +85,10 @@ class Model:
     use_bed: bool
     use_friction: bool
     friction_n_const: float
-    bottom: dict
+    bottom: object
     wall_x: np.ndarray
     wall_normal: np.ndarray
-    cells: tuple
-    x_lo: float
-    cw: float
+    cells: object
     newton_tol: float
     newton_max_iter: int = 50
     diffusion_scheme: str = "explicit"
@@ -114,7 +105,7 @@ class Model:
     # ---- derived quantities -------------------------------------------------
     def fluid(self):
         """Boolean mask of the fluid particles among the active ones."""
-        return self.p.kind[: self.p.n] == 0
+        return self.p.kind[: self.p.n] == FLUID
 
     def solute_mass(self):
         """Solute mass of each tracer in the domain, sum_i m_i C_i / rho_w over the fluid
@@ -138,21 +129,11 @@ class Model:
     # ---- particle storage: keep capacity, compact when needed ---------------------
     @property
     def capacity(self):
-        return self.p.x.shape[0]
+        return self.p.capacity
 
     def _grow(self, new_cap):
-        p = self.p
-        cap = self.capacity
-        for name, val in vars(p).items():
-            if isinstance(val, np.ndarray) and val.shape[-1] == cap:
-                shape = val.shape[:-1] + (new_cap,)
-                new = np.zeros(shape, val.dtype)
-                new[..., :cap] = val
-                setattr(p, name, new)
-        p.beta[cap:] = 1.0
-        cell_of, cell_start, cell_count, order, cell_hmax = self.cells
-        self.cells = (np.zeros(new_cap, np.int64), cell_start, cell_count,
-                      np.zeros(new_cap, np.int64), cell_hmax)
+        self.p.resize(new_cap)
+        self.cells = resize_cells(self.cells, new_cap)
         self.work = {k: np.zeros(new_cap) for k in self.work}
 
     def ensure_room(self, k=1):
@@ -197,7 +178,7 @@ class Model:
     def deactivate(self, i):
         """Remove particle i from the run (mass 0; compacted away later)."""
         p = self.p
-        p.kind[i] = -1
+        p.kind[i] = INACTIVE
         p.m[i] = 0.0
         p.rho[i] = 1.0
         p.v[i] = 0.0
@@ -207,14 +188,10 @@ class Model:
         """Drop inactive particles, keeping the order of the others."""
         p = self.p
         n = p.n
-        keep = np.nonzero(p.kind[:n] >= 0)[0]
-        k = keep.size
-        if k == n:
+        keep = np.nonzero(p.kind[:n] != INACTIVE)[0]
+        if keep.size == n:
             return
-        for name, val in vars(p).items():
-            if isinstance(val, np.ndarray) and val.shape[-1] == self.capacity:
-                val[..., :k] = val[..., keep]
-        p.n = k
+        p.take(keep)
         self.n_inactive = 0
 
     def compact_if_needed(self):
@@ -222,57 +199,49 @@ class Model:
             self.compact()
 
     def n_fluid(self):
-        return int(np.count_nonzero(self.p.kind[: self.p.n] == 0))
+        return int(np.count_nonzero(self.p.kind[: self.p.n] == FLUID))
 
     # ---- the state at new positions -----------------------------------------
     def update(self):
         """Density, h, beta, bed values and all rates at the current positions."""
         p = self.p
         n = p.n
+        st, sc = p.state, p.scratch
         if self.wall_x.size:
             self.ensure_room(0)
-            self.wall_reflections += reflect_through_walls(n, p.kind, p.x, p.v, self.wall_x,
-                                                          self.wall_normal)
-            ng = make_ghosts(n, p.kind, p.x, p.v, p.m, p.reach, self.wall_x, self.wall_normal, p.src)
+            st, sc = p.state, p.scratch
+            self.wall_reflections += reflect_through_walls(n, st, self.wall_x, self.wall_normal)
+            ng = make_ghosts(n, st, sc, self.wall_x, self.wall_normal)
             if ng < 0:
                 raise RuntimeError("ghost particle storage exhausted")
             p.ng = ng
         n_all = n + p.ng
         cells = self.cells
-        cell_of = cells[0]
-        build_cells(p.x, n_all, self.x_lo, self.cw, *cells[:4])
-        gather_sorted(n_all, cells[3], p.x, p.xs)
-        gather_sorted(n_all, cells[3], p.m, p.ms)
-        it = summation_density(n, p.kind, p.x, p.xs, p.ms, p.rho, p.h, p.beta, p.h0, p.rho0, p.h_cap, p.capped,
-                               *cells, self.x_lo, self.cw, self.newton_tol, self.newton_max_iter,
+        build_cells(st.x, n_all, cells)
+        gather_sorted(n_all, cells.order, st.x, sc.xs)
+        gather_sorted(n_all, cells.order, st.m, sc.ms)
+        it = summation_density(n, st, sc, cells, self.newton_tol, self.newton_max_iter,
                                self.lattice_sum)
         self.newton_iterations = max(self.newton_iterations, it)
-        sync_ghosts(n, p.ng, p.src, p.rho, p.h, p.beta)
-        cell_max_h(n_all, p.h, cell_of, cells[4])
+        sync_ghosts(n, p.ng, st, sc)
+        cell_max_h(n_all, st.h, cells)
         h_max = self.h_max
-        pair_coefficients(n_all, p.rho, p.h, p.beta, self.g, self.rho_w, p.inv_h, p.pc, p.csnd)
-        gather_pair_fields(n_all, cells[3], p.v, p.rho, p.inv_h, p.pc, p.csnd,
-                           p.vs, p.rhos, p.ihs, p.pcs, p.css)
-        internal_acceleration(n, p.kind, p.x, p.v, p.rho, p.h, p.inv_h, p.pc, p.csnd, p.xs, p.vs, p.ms,
-                              p.rhos, p.ihs, p.pcs, p.css, self.g, self.rho_w, self.eta_visc,
-                              self.use_viscosity, cells[1], cells[2], cells[4], self.x_lo,
-                              self.cw, h_max, p.acc, p.drho)
+        pair_coefficients(n_all, st, sc, self.g, self.rho_w)
+        gather_pair_fields(n_all, cells.order, st, sc)
+        internal_acceleration(n, st, sc, cells, self.g, self.rho_w, self.eta_visc,
+                              self.use_viscosity, h_max)
         if self.use_bed:
-            bt = self.bottom
-            bed_at_particles(n, p.x, bt["x0"], bt["dx"], bt["h"], bt["b"], bt["n"],
-                             p.b, p.dbdx, p.nman, bt["flat"])
-            add_bed_slope(n, self.g, p.dbdx, p.acc)
+            bed_at_particles(n, st, self.bottom)
+            add_bed_slope(n, st, sc.acc, self.g)
         if self.diffusion_scheme == "explicit":
             for k in range(len(self.tracer_names)):
                 if self.tracer_du[k] > 0.0:
-                    self._diffusion_rate(k, p.conc[k], p.dcdt[k], h_max)
+                    self._diffusion_rate(k, st.conc[k], sc.dcdt[k], h_max)
 
     def _diffusion_rate(self, k, conc, out, h_max):
         p = self.p
         sync_ghost_field(p.n, p.ng, p.src, conc)
-        diffusion_rate(p.n, p.kind, p.x, p.m, p.rho, p.h, conc, self.tracer_du[k], *self.cells, self.x_lo,
-                       self.cw,
-                       h_max, out)
+        diffusion_rate(p.n, p.state, self.cells, conc, self.tracer_du[k], h_max, out)
 
     def diffuse_rkl2(self, dt):
         """Advance every diffusing tracer over ``dt`` at the current positions by RKL2
@@ -312,9 +281,9 @@ class Model:
         p = self.p
         n = p.n
         if self.use_friction:
-            kick_with_friction(n, p.kind, p.v, p.acc, 0.5 * dt, self.g, p.nman, p.rho, self.rho_w)
+            kick_with_friction(n, p.state, p.acc, 0.5 * dt, self.g, self.rho_w)
         else:
-            kick(n, p.kind, p.v, p.acc, 0.5 * dt)
+            kick(n, p.state, p.acc, 0.5 * dt)
         if self.diffusion_scheme == "explicit":
             for k in range(len(self.tracer_names)):
                 if self.tracer_du[k] > 0.0:
@@ -326,13 +295,13 @@ class Model:
 
     def drift(self, dt):
         """x += dt v."""
-        drift(self.p.n, self.p.x, self.p.v, dt, self.p.rho, self.p.drho)
+        drift(self.p.n, self.p.state, dt, self.p.drho)
 
     def stable_dt(self, cfl):
         """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du]."""
         p = self.p
         du = self.du_max if self.diffusion_scheme == "explicit" else 0.0
-        return stable_dt(p.n, p.kind, p.h, p.rho, p.v, self.g, self.rho_w, cfl, du)
+        return stable_dt(p.n, p.state, self.g, self.rho_w, cfl, du)
 
 
 def _is_constant(values):
@@ -385,13 +354,8 @@ def build_model(scene):
     h0 = num.h_factor * dx
     n_open = sum(getattr(scene.domain, side) in ("inflow", "outflow") for side in ("left", "right"))
     cap = 2 * n + n * len(walls) + 64 + 200 * n_open
-    z = lambda: np.zeros(cap)  # noqa: E731
-    p = Particles(
-        n=n, kind=np.zeros(cap, np.int8), x=z(), v=z(), m=z(), rho=z(), h=z(), beta=np.ones(cap), h0=z(), rho0=z(),
-        h_cap=z(), reach=z(), capped=np.zeros(cap, np.bool_), acc=z(), drho=z(), inv_h=z(), xs=z(), ms=z(), vs=z(), rhos=z(), ihs=z(), pcs=z(), css=z(), pc=z(), csnd=z(), b=z(), dbdx=z(),
-        nman=z(), src=np.zeros(cap, np.int64), conc=np.zeros((len(names), cap)),
-        dcdt=np.zeros((len(names), cap)), ids=np.where(np.arange(cap) < n, np.arange(cap), -1).astype(np.int64),
-    )
+    p = Particles(n, cap, scene.ndim, len(names))
+    p.ids[:n] = np.arange(n)
     p.x[:n] = xf
     p.v[:n] = vel[wet]
     p.m[:n] = rho_w * d0 * dx
@@ -407,6 +371,7 @@ def build_model(scene):
         p.nman[:] = n_const
     if not use_bed:
         p.b[:] = b_bp[0]
+    bottom = bed_line(xb[0], dx_b, h_b, b_bp, n_bp)
 
     terms = [TERM_DENSITY, TERM_PRESSURE]
     if num.artificial_viscosity:
@@ -427,13 +392,12 @@ def build_model(scene):
     x_lo = x_min - 2.0 * float(p.h_cap[:n].max()) - cw
     x_hi = x_max + 2.0 * float(p.h_cap[:n].max()) + cw
     ncell = int(np.ceil((x_hi - x_lo) / cw)) + 1
+    cells = make_cells([x_lo], cw, [ncell], cap)
     model = Model(
         scene=scene, p=p, g=g, rho_w=rho_w, dx0=dx, eta_visc=0.01 * dx, tracer_names=names,
         tracer_du=du, use_viscosity=bool(num.artificial_viscosity), use_bed=use_bed,
         use_friction=use_friction, friction_n_const=n_const if n_const is not None else np.nan,
-        bottom=dict(x0=float(xb[0]), dx=dx_b, h=h_b, b=b_bp, n=n_bp,
-                    flat=flat_bottom(b_bp, n_bp, dx_b, h_b)), wall_x=wall_x,
-        wall_normal=wall_normal, cells=allocate_cells(cap, ncell), x_lo=x_lo, cw=cw,
+        bottom=bottom, wall_x=wall_x, wall_normal=wall_normal, cells=cells,
         newton_tol=float(num.newton_tol), terms=terms, diffusion_scheme=num.diffusion,
         lattice_sum=lattice_sum(float(num.h_factor)),
         work={k: np.zeros(cap) for k in ("y0", "y1", "y2", "yn", "ly0", "ly1")},
@@ -448,8 +412,7 @@ def build_model(scene):
     if use_bed:
         # Lake at rest as the bed is seen by the particles: where a region gives the free
         # surface, set the depth from the bed the solver interpolates, not the formula's.
-        bed_at_particles(p.n, p.x, model.bottom["x0"], dx_b, h_b, b_bp, n_bp, p.b, p.dbdx, p.nman,
-                         model.bottom["flat"])
+        bed_at_particles(p.n, p.state, bottom)
         if n_const is not None:
             p.nman[:] = n_const
     return model

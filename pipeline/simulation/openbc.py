@@ -21,8 +21,9 @@ import sys
 
 import numpy as np
 
-from ..scenario.fields import initial_tracer, initial_water, time_function
-from ..sph.openbc import find_crossings, section_average, set_buffer_conc, set_buffer_state
+from ..scenario.fields import time_function
+from ..scenario.fields import initial_tracer, initial_water
+from ..sph.line.sections import find_crossings, section_average, set_buffer_conc, set_buffer_state
 
 CODES = {"left": 1, "right": 2}
 
@@ -189,7 +190,7 @@ class OpenBoundaries:
         for s in self.sections:
             gone, entered, past = s.events
             while True:
-                counts = find_crossings(p.n, p.kind, p.x, s.x_s, s.n_in, s.code,
+                counts = find_crossings(p.n, p.state, s.x_s, s.n_in, s.code,
                                         (s.layers + 0.5) * s.dx, gone, entered, past)
                 if max(counts) < gone.size:
                     break
@@ -219,14 +220,13 @@ class OpenBoundaries:
         model.compact_if_needed()
         n = p.n
         for s in self.sections:
-            rho_i, v_i, sw = section_average(n, p.kind, p.x, p.v, p.m, p.rho, s.x_s, s.h0)
+            rho_i, v_i, sw = section_average(n, p.state, s.x_s, s.h0)
             if sw > 0.0:
                 s.d_b, s.v_b = s.state(rho_i / model.rho_w, v_i, t)
             if s.kind == "inflow" and len(model.tracer_names):
                 s.c_b = s.tracer_values(t)
-                set_buffer_conc(n, p.kind, s.code, p.conc, s.c_b)
-            set_buffer_state(n, p.kind, s.code, p.v, p.rho, p.h, p.beta, p.h0, p.rho0,
-                             s.v_b, model.rho_w * s.d_b)
+                set_buffer_conc(n, p.state, s.code, s.c_b)
+            set_buffer_state(n, p.state, s.code, s.v_b, model.rho_w * s.d_b)
 
     def balance(self):
         """Per-section totals of solute and water that crossed (for run.json)."""

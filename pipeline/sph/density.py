@@ -1,6 +1,6 @@
 """Depth by density summation with variable smoothing length (paper eqs. 22-23, 13).
 
-    rho_i = sum_j m_j W(x_i - x_j, h_i),     h_i = h0_i (rho0_i / rho_i)^(1/d_m)
+    rho_i = sum_j m_j W(x_i - x_j, h_i),     h_i = h0_i (rho0_i / rho_i)^(1/d_m)   (geometry.smoothing_length)
 
 solved per particle by Newton-Raphson on f(rho) = rho - s(rho), with the exact
 derivative f'(rho) = 1 - s/rho + beta_i, each update clamped to [rho/2, 2 rho]
@@ -15,70 +15,99 @@ the Stoker middle depth). Where h would exceed ``h_cap_i`` (a drying front, MODE
 section 8) h is held at the cap, rho is the plain sum at that h and beta = 1 (h no
 longer depends on rho, so the grad-h correction vanishes).
 """
-import math
-
 from numba import njit, prange
 
+from .geometry import dim, distance, kernel_norm, point, row_cells, row_range, separation
+from .geometry import smoothing_length
 from .kernels import FAST, dw_shape, w_shape
-from .neighbours import cell_range
+from .neighbours import CellGrid
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _sums(xs, ms, grid, start, count, pi, hi):
+    """(sum_j m_j w(q), sum_j m_j r dw(q)) over the neighbours within 2 h of p (kernel
+    shapes in q = r / h; the normalisation is applied by the caller)."""
+    inv_h = 1.0 / hi
+    s = 0.0
+    sr = 0.0
+    radius = 2.0 * hi
+    r0, r1 = row_range(grid, pi, radius)
+    for row in range(r0, r1 + 1):
+        c0, c1 = row_cells(grid, pi, radius, row)
+        # the cells of a row are consecutive in cell order: one flat loop over them
+        for idx in range(start[c0], start[c1] + count[c1]):
+            r = distance(separation(pi, point(xs, idx)))
+            q = r * inv_h            # the shapes vanish for q >= 2: no branch
+            mw = ms[idx]
+            s += mw * w_shape(q)
+            sr += mw * r * dw_shape(q)
+    return s, sr
 
 
 @njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
-def summation_density(n, kind, x, xs, ms, rho, h, beta, h0, rho0, h_cap, capped,
-                      cell_of, cell_start, cell_count, order, cell_hmax, x_lo, cw, tol, max_iter,
-                      lattice_sum):
-    """Solve density, smoothing length and beta of fluid particles ``0..n-1`` in place.
+def summation_density(n, p, sc, cells, tol, max_iter, lattice_sum):
+    """Solve density, smoothing length and beta of particles ``0..n-1`` of the state
+    ``p`` in place (``sc.xs``, ``sc.ms``: positions and masses in cell order).
 
-    ``rho`` holds the initial guess on entry. Neighbours include ghosts (all particles in
-    the cell list). Returns the largest number of Newton iterations used.
+    ``p.rho`` holds the initial guess on entry. Neighbours include ghosts (all particles
+    in the cell list). Buffer particles keep the rho and h their boundary imposes; their
+    beta is still the sum at that h, so the pressure pairs across the section match the
+    fluid's. Returns the largest number of Newton iterations used.
     """
-    ncell = cell_count.shape[0]
+    # one field per statement: a parallel loop loses its writes to arrays taken from a
+    # named tuple in one tuple assignment (numba 0.68)
+    kind = p.kind
+    x = p.x
+    rho = p.rho
+    h = p.h
+    beta = p.beta
+    capped = p.capped
+    h0_ = p.h0
+    rho0_ = p.rho0
+    h_cap_ = p.h_cap
+    xs = sc.xs
+    ms = sc.ms
+    start = cells.start
+    count = cells.count
+    lo = cells.grid.lo
+    cw = cells.grid.cw
+    shape = cells.grid.shape
+    dm = dim(x)
     worst = 0
     for i in prange(n):
-        if kind[i] < 0:
+        k = kind[i]
+        if k < 0:
             continue
-        if kind[i] > 0:
-            # buffer particle: rho and h are imposed by its boundary; beta is still the
-            # sum at that h, so the pressure pairs across the section match the fluid's
+        grid = CellGrid(lo, cw, shape)
+        pi = point(x, i)
+        if k > 0:
             hb = h[i]
-            c0, c1 = cell_range(x[i], 2.0 * hb, x_lo, cw, ncell)
-            sr = 0.0
-            for idx in range(cell_start[c0], cell_start[c1] + cell_count[c1]):
-                r = abs(x[i] - xs[idx])
-                sr += ms[idx] * r * dw_shape(r / hb)
-            beta[i] = -sr / (hb * hb * lattice_sum) / rho[i]
+            s, sr = _sums(xs, ms, grid, start, count, pi, hb)
+            beta[i] = -sr * kernel_norm(x, hb) / (hb * lattice_sum) / (dm * rho[i])
             continue
         r_i = rho[i]
-        xi = x[i]
+        h0 = h0_[i]
+        rho0 = rho0_[i]
+        h_cap = h_cap_[i]
         it_used = 0
-        hi = h0[i] * rho0[i] / r_i
+        hi = smoothing_length(x, h0, rho0, r_i)
         cap = False
         b_i = 1.0
         for it in range(max_iter):
             it_used = it + 1
-            hi = h0[i] * rho0[i] / r_i
-            cap = hi > h_cap[i]
+            hi = smoothing_length(x, h0, rho0, r_i)
+            cap = hi > h_cap
             if cap:
-                hi = h_cap[i]
-            c0, c1 = cell_range(xi, 2.0 * hi, x_lo, cw, ncell)
-            inv_h = 1.0 / hi
-            s = 0.0
-            sr = 0.0
-            # cells are consecutive in ``order``: one flat loop over cells c0..c1
-            # (xs, ms: positions and masses in cell order, so the loop is sequential)
-            for idx in range(cell_start[c0], cell_start[c1] + cell_count[c1]):
-                r = abs(xi - xs[idx])
-                q = r * inv_h        # shapes vanish for q >= 2: no branch
-                mw = ms[idx]
-                s += mw * w_shape(q)
-                sr += mw * r * dw_shape(q)
-            s *= inv_h / lattice_sum            # 1D: W = w_shape / h, dW/dr = dw_shape / h^2
-            sr *= inv_h * inv_h / lattice_sum
+                hi = h_cap
+            s, sr = _sums(xs, ms, grid, start, count, pi, hi)
+            a = kernel_norm(x, hi) / lattice_sum     # W = a w(q), dW/dr = a / h dw(q)
+            s *= a
+            sr *= a / hi
             if cap:
                 r_new = s
                 b_i = 1.0
             else:
-                b_i = -sr / r_i
+                b_i = -sr / (dm * r_i)
                 fp = 1.0 - s / r_i + b_i
                 f = r_i - s
                 if fp > 0.0:
@@ -100,10 +129,10 @@ def summation_density(n, kind, x, xs, ms, rho, h, beta, h0, rho0, h_cap, capped,
                 break
         rho[i] = r_i
         if cap:
-            h[i] = h_cap[i]
+            h[i] = h_cap
         else:
-            hh = h0[i] * rho0[i] / r_i
-            h[i] = hh if hh < h_cap[i] else h_cap[i]
+            hh = smoothing_length(x, h0, rho0, r_i)
+            h[i] = hh if hh < h_cap else h_cap
         beta[i] = b_i
         capped[i] = cap
         worst = max(worst, it_used)

@@ -9,34 +9,46 @@ only slow a particle down, never reverse it, however thin the water.
 """
 from numba import njit, prange
 
+from .geometry import add_to, point, quotient, speed, store
+
 
 @njit(cache=True, nogil=True, parallel=True)
-def kick_with_friction(n, kind, v, acc, half_dt, g, nman, rho, rho_w):
+def kick_with_friction(n, p, acc, half_dt, g, rho_w):
     """Half kick ``v += half_dt * acc`` with implicit Manning friction, in place (fluid only)."""
+    kind = p.kind
+    v = p.v
+    nman = p.nman
+    rho = p.rho
     for i in prange(n):
         if kind[i] != 0:
             continue
         nn = nman[i]
-        k = half_dt * g * nn * nn * abs(v[i]) / (rho[i] / rho_w) ** (4.0 / 3.0)
-        v[i] = (v[i] + half_dt * acc[i]) / (1.0 + k)
+        k = half_dt * g * nn * nn * speed(v, i) / (rho[i] / rho_w) ** (4.0 / 3.0)
+        add_to(v, i, half_dt, point(acc, i))
+        store(v, i, quotient(point(v, i), 1.0 + k))
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def kick(n, kind, v, acc, half_dt):
+def kick(n, p, acc, half_dt):
     """Half kick ``v += half_dt * acc`` (no friction), in place (fluid only; buffers move
     with their boundary's state)."""
+    kind = p.kind
+    v = p.v
     for i in prange(n):
         if kind[i] != 0:
             continue
-        v[i] += half_dt * acc[i]
+        add_to(v, i, half_dt, point(acc, i))
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def drift(n, x, v, dt, rho, drho):
+def drift(n, p, dt, drho):
     """Drift x += dt v (the particles' own motion: advection of everything they carry), and
     predict rho += dt D rho/Dt as the starting guess of the next density solve."""
+    x = p.x
+    v = p.v
+    rho = p.rho
     for i in prange(n):
-        x[i] += dt * v[i]
+        add_to(x, i, dt, point(v, i))
         r = rho[i] + dt * drho[i]
         if r > 0.5 * rho[i]:
             rho[i] = r
@@ -52,19 +64,20 @@ def kick_scalar(n, c, dcdt, half_dt):
 
 
 @njit(cache=True, nogil=True)
-def stable_dt(n, kind, h, rho, v, g, rho_w, cfl, du_max):
+def stable_dt(n, p, g, rho_w, cfl, du_max):
     """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du] over the
     fluid and buffer particles."""
     dt = 1e300
     for i in range(n):
-        if kind[i] < 0:
+        if p.kind[i] < 0:
             continue
-        c = (g * rho[i] / rho_w) ** 0.5
-        d = cfl * h[i] / (c + abs(v[i]))
+        c = (g * p.rho[i] / rho_w) ** 0.5
+        hi = p.h[i]
+        d = cfl * hi / (c + speed(p.v, i))
         if d < dt:
             dt = d
         if du_max > 0.0:
-            d = 0.125 * h[i] * h[i] / du_max
+            d = 0.125 * hi * hi / du_max
             if d < dt:
                 dt = d
     return dt

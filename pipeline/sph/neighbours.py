@@ -1,91 +1,85 @@
-"""Cell-linked neighbour list in 1D (counting sort of particles into cells of width ``cw``).
+"""Cell-linked neighbour list (counting sort of particles into square cells of width
+``cw``), on a line or in a plane (``geometry``).
 
-Neighbours of a particle at x with search radius R lie in the cells that overlap
-[x - R, x + R] (``cell_range``); variable smoothing lengths are handled by R, not by resizing
-cells, and pair loops skip a cell whose nearest edge is out of reach of both the particle's
-h and the cell's largest h (``cell_gap``, ``cell_max_h``).
+Neighbours of a particle at p with search radius R lie in the rows of cells that overlap
+the box [p - R, p + R] (``geometry.row_range``) and, in each row, in a range of consecutive
+cells (``geometry.row_cells``) whose particles are consecutive in ``order``. Variable
+smoothing lengths are handled by R, not by resizing cells; pair loops skip a cell whose
+nearest point is out of reach of both the particle's h and the cell's largest h
+(``geometry.cell_gap``, ``cell_max_h``).
+
+Bundles (named tuples, which numba passes and caches as one argument):
+
+``CellGrid(lo, cw, shape)``
+    lower corner (array of d_m floats), cell width, cells per axis (array of d_m ints).
+``Cells(grid, cell_of, start, count, order, hmax)``
+    the grid and the list: each particle's cell, each cell's first slot and count in
+    ``order`` (particle indices in cell order) and its largest smoothing length.
 """
-import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
 
+from .geometry import cell_index, point
+
+CellGrid = namedtuple("CellGrid", "lo cw shape")
+Cells = namedtuple("Cells", "grid cell_of start count order hmax")
+
+
+def make_cells(lo, cw, shape, capacity):
+    """A ``Cells`` bundle for ``capacity`` particles on the grid (lo, cw, shape)."""
+    lo = np.asarray(lo, float).reshape(-1)
+    shape = np.asarray(shape, np.int64).reshape(-1)
+    ncell = int(np.prod(shape))
+    grid = CellGrid(lo, float(cw), shape)
+    return Cells(grid, np.zeros(capacity, np.int64), np.zeros(ncell, np.int64),
+                 np.zeros(ncell, np.int64), np.zeros(capacity, np.int64), np.zeros(ncell))
+
+
+def resize_cells(cells, capacity):
+    """The same grid with per-particle arrays for ``capacity`` particles."""
+    return cells._replace(cell_of=np.zeros(capacity, np.int64), order=np.zeros(capacity, np.int64))
+
 
 @njit(cache=True, nogil=True)
-def build_cells(x, n, x_lo, cw, cell_of, cell_start, cell_count, order):
-    """Sort particles ``0..n-1`` into cells; fills ``cell_start``/``cell_count``/``order``.
-
-    ``cell_start`` and ``cell_count`` have length ``ncell``; particles outside the range
-    are clamped into the first or last cell (their distances are still exact).
-    """
-    ncell = cell_count.shape[0]
+def build_cells(x, n, cells):
+    """Sort particles ``0..n-1`` into cells; fills ``cells.cell_of/start/count/order``."""
+    count = cells.count
+    start = cells.start
+    ncell = count.shape[0]
     for c in range(ncell):
-        cell_count[c] = 0
+        count[c] = 0
     for i in range(n):
-        c = int(math.floor((x[i] - x_lo) / cw))
-        if c < 0:
-            c = 0
-        elif c >= ncell:
-            c = ncell - 1
-        cell_of[i] = c
-        cell_count[c] += 1
+        c = cell_index(cells.grid, point(x, i))
+        cells.cell_of[i] = c
+        count[c] += 1
     s = 0
     for c in range(ncell):
-        cell_start[c] = s
-        s += cell_count[c]
-        cell_count[c] = 0
+        start[c] = s
+        s += count[c]
+        count[c] = 0
     for i in range(n):
-        c = cell_of[i]
-        order[cell_start[c] + cell_count[c]] = i
-        cell_count[c] += 1
-
-
-def allocate_cells(capacity, ncell):
-    """Arrays for ``build_cells``: (cell_of, cell_start, cell_count, order, cell_hmax)."""
-    return (np.zeros(capacity, np.int64), np.zeros(ncell, np.int64),
-            np.zeros(ncell, np.int64), np.zeros(capacity, np.int64), np.zeros(ncell))
+        c = cells.cell_of[i]
+        cells.order[start[c] + count[c]] = i
+        count[c] += 1
 
 
 @njit(cache=True, nogil=True)
-def cell_max_h(n, h, cell_of, cell_hmax):
+def cell_max_h(n, h, cells):
     """Largest smoothing length in each cell (lets pair loops skip cells out of reach)."""
-    for c in range(cell_hmax.shape[0]):
-        cell_hmax[c] = 0.0
+    hmax = cells.hmax
+    for c in range(hmax.shape[0]):
+        hmax[c] = 0.0
     for i in range(n):
-        c = cell_of[i]
-        if h[i] > cell_hmax[c]:
-            cell_hmax[c] = h[i]
-
-
-@njit(cache=True, nogil=True, inline="always")
-def cell_range(xi, radius, x_lo, cw, ncell):
-    """First and last cell overlapping [xi - radius, xi + radius] (clamped to the grid)."""
-    c0 = int(math.floor((xi - radius - x_lo) / cw))
-    c1 = int(math.floor((xi + radius - x_lo) / cw))
-    if c0 < 0:
-        c0 = 0
-    if c1 > ncell - 1:
-        c1 = ncell - 1
-    return c0, c1
-
-
-@njit(cache=True, nogil=True, inline="always")
-def cell_gap(xi, c, x_lo, cw, ncell):
-    """Distance from xi to the nearest edge of cell c (0 inside it, and for the two end
-    cells, which also hold any particle clamped into them)."""
-    if c == 0 or c == ncell - 1:
-        return 0.0
-    left = x_lo + c * cw
-    if xi < left:
-        return left - xi
-    right = left + cw
-    if xi > right:
-        return xi - right
-    return 0.0
+        c = cells.cell_of[i]
+        if h[i] > hmax[c]:
+            hmax[c] = h[i]
 
 
 @njit(cache=True, nogil=True)
 def gather_sorted(n_all, order, src, dst):
-    """dst[idx] = src[order[idx]]: a field in cell order, for sequential pair loops."""
+    """dst[idx] = src[order[idx]]: a field in cell order, for sequential pair loops
+    (a vector field's rows move together)."""
     for idx in range(n_all):
         dst[idx] = src[order[idx]]

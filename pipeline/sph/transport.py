@@ -12,39 +12,61 @@ import math
 
 from numba import njit, prange
 
-from .kernels import dwdr
-from .neighbours import cell_gap, cell_range
+from .geometry import cell_gap, distance, gradient_norm, point, row_cells, row_range, separation
+from .kernels import dw_shape
+from .neighbours import CellGrid
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def diffusion_rate(n, kind, x, m, rho, h, conc, du, cell_of, cell_start, cell_count, order,
-                   cell_hmax, x_lo, cw, h_max, dcdt):
-    """Write DC/Dt of one tracer (concentration ``conc``, uniform ``du``) into ``dcdt``."""
-    ncell = cell_count.shape[0]
+def diffusion_rate(n, p, cells, conc, du, h_max, dcdt):
+    """Write DC/Dt of one tracer (concentration ``conc``, uniform ``du``) into ``dcdt``.
+
+    x_ij . grad_i W = r dW/dr in any dimension, so F_ij is a scalar of r alone."""
+    # one field per statement: a parallel loop loses its writes to arrays taken from a
+    # named tuple in one tuple assignment (numba 0.68)
+    kind = p.kind
+    x = p.x
+    m = p.m
+    rho = p.rho
+    h = p.h
+    start = cells.start
+    count = cells.count
+    order = cells.order
+    hmax = cells.hmax
+    lo = cells.grid.lo
+    cw = cells.grid.cw
+    shape = cells.grid.shape
     for i in prange(n):
         if kind[i] != 0:          # buffers keep their imposed concentration
             dcdt[i] = 0.0
             continue
-        xi = x[i]
-        ki = rho[i] * du
+        grid = CellGrid(lo, cw, shape)
+        pi = point(x, i)
+        hi = h[i]
+        rhoi = rho[i]
+        ki = rhoi * du
+        ci = conc[i]
         s = 0.0
-        c0, c1 = cell_range(xi, 2.0 * max(h[i], h_max), x_lo, cw, ncell)
-        for c in range(c0, c1 + 1):
-            if cell_gap(xi, c, x_lo, cw, ncell) >= 2.0 * max(h[i], cell_hmax[c]):
-                continue
-            for idx in range(cell_start[c], cell_start[c] + cell_count[c]):
-                j = order[idx]
-                if j == i:
+        radius = 2.0 * max(hi, h_max)
+        r0, r1 = row_range(grid, pi, radius)
+        for row in range(r0, r1 + 1):
+            c0, c1 = row_cells(grid, pi, radius, row)
+            for c in range(c0, c1 + 1):
+                if cell_gap(grid, pi, c) >= 2.0 * max(hi, hmax[c]):
                     continue
-                dx_ = xi - x[j]
-                r = abs(dx_)
-                hij = 0.5 * (h[i] + h[j])
-                if r >= 2.0 * hij:
-                    continue
-                kj = rho[j] * du
-                eta = 0.01 * hij
-                f = r * dwdr(r, hij, 1) / (r * r + eta * eta)
-                s += m[j] / (rho[i] * rho[j]) * (4.0 * ki * kj / (ki + kj)) * (conc[i] - conc[j]) * f
+                for idx in range(start[c], start[c] + count[c]):
+                    j = order[idx]
+                    if j == i:
+                        continue
+                    r = distance(separation(pi, point(x, j)))
+                    hij = 0.5 * (hi + h[j])
+                    if r >= 2.0 * hij:
+                        continue
+                    kj = rho[j] * du
+                    eta = 0.01 * hij
+                    inv_hij = 1.0 / hij
+                    f = r * dw_shape(r * inv_hij) * gradient_norm(x, inv_hij) / (r * r + eta * eta)
+                    s += m[j] / (rhoi * rho[j]) * (4.0 * ki * kj / (ki + kj)) * (ci - conc[j]) * f
         dcdt[i] = s
 
 

@@ -1,4 +1,4 @@
-"""Particle fields to a regular grid (scatter form; particles carry their own h).
+"""Particle fields to a regular grid on a line (scatter form; particles carry their own h).
 
 Shepard-normalised interpolation
 
@@ -12,7 +12,7 @@ import math
 
 from numba import njit
 
-from .kernels import w_shape
+from ..kernels import w_shape
 
 
 @njit(cache=True, nogil=True)

@@ -1,48 +1,48 @@
-"""Open boundaries (paper eqs. 35-37, after Vacondio et al. 2012; MODEL.md section 7).
+"""Open boundaries on a line: point sections (paper eqs. 35-37, after Vacondio et al. 2012; MODEL.md section 7).
 
 The inner state at a section x_o is the Shepard-normalised SPH average of the fluid
 particles near it, K_o = sum_f V_f K_f W(x_o - x_f, h_o) / sum_f V_f W(x_o - x_f, h_o).
 """
 from numba import njit
 
-from .kernels import w_shape
+from ..kernels import w_shape
 
 
 @njit(cache=True, nogil=True)
-def section_average(n, kind, x, v, m, rho, x_o, h_o):
+def section_average(n, p, x_o, h_o):
     """(depth * rho_w, velocity, sum V W) averaged over fluid particles within 2 h_o of x_o."""
     sw = 0.0
     sd = 0.0
     su = 0.0
     for i in range(n):
-        if kind[i] != 0:
+        if p.kind[i] != 0:
             continue
-        r = abs(x[i] - x_o)
+        r = abs(p.x[i] - x_o)
         if r >= 2.0 * h_o:
             continue
-        wv = m[i] / rho[i] * w_shape(r / h_o) / h_o
+        wv = p.m[i] / p.rho[i] * w_shape(r / h_o) / h_o
         sw += wv
-        sd += wv * rho[i]
-        su += wv * v[i]
+        sd += wv * p.rho[i]
+        su += wv * p.v[i]
     if sw == 0.0:
         return 0.0, 0.0, 0.0
     return sd / sw, su / sw, sw
 
 
 @njit(cache=True, nogil=True)
-def set_buffer_state(n, kind, code, v, rho, h, beta, h0, rho0, v_b, rho_b):
+def set_buffer_state(n, p, code, v_b, rho_b):
     """Buffer particles of section ``code`` move with the boundary velocity and carry the
     boundary depth: v = v_B, rho = rho_w d_B, h = h0 rho0 / rho, beta = 1."""
     for i in range(n):
-        if kind[i] == code:
-            v[i] = v_b
-            rho[i] = rho_b
-            h[i] = h0[i] * rho0[i] / rho_b
-            beta[i] = 1.0
+        if p.kind[i] == code:
+            p.v[i] = v_b
+            p.rho[i] = rho_b
+            p.h[i] = p.h0[i] * p.rho0[i] / rho_b
+            p.beta[i] = 1.0
 
 
 @njit(cache=True, nogil=True)
-def find_crossings(n, kind, x, x_s, n_in, code, zone, gone, entered, past):
+def find_crossings(n, p, x_s, n_in, code, zone, gone, entered, past):
     """Indices of fluid particles outside the section (``gone``), of this section's buffer
     particles inside the domain (``entered``) and beyond the buffer zone (``past``).
     Returns the three counts (the arrays are preallocated and reused)."""
@@ -50,8 +50,8 @@ def find_crossings(n, kind, x, x_s, n_in, code, zone, gone, entered, past):
     ne = 0
     npast = 0
     for i in range(n):
-        k = kind[i]
-        rel = (x[i] - x_s) * n_in
+        k = p.kind[i]
+        rel = (p.x[i] - x_s) * n_in
         if k == 0:
             if rel < 0.0 and ng < gone.shape[0]:
                 gone[ng] = i
@@ -67,9 +67,9 @@ def find_crossings(n, kind, x, x_s, n_in, code, zone, gone, entered, past):
 
 
 @njit(cache=True, nogil=True)
-def set_buffer_conc(n, kind, code, conc, c_b):
+def set_buffer_conc(n, p, code, c_b):
     """Inflow buffer particles carry the boundary concentrations c_b (one per tracer)."""
     for i in range(n):
-        if kind[i] == code:
-            for k in range(conc.shape[0]):
-                conc[k, i] = c_b[k]
+        if p.kind[i] == code:
+            for k in range(p.conc.shape[0]):
+                p.conc[k, i] = c_b[k]
