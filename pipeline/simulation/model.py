@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..scenario.fields import evaluate
-from ..scenario.fields import initial_tracer, initial_water
+from ..scenario import evaluate
+from .initial import initial_tracer, initial_water
 from ..sph.bed import add_bed_slope
 from ..sph.density import summation_density
 from ..sph.integrate import drift, kick, kick_scalar, kick_with_friction, stable_dt

@@ -21,8 +21,8 @@ import sys
 
 import numpy as np
 
-from ..scenario.fields import time_function
-from ..scenario.fields import initial_tracer, initial_water
+from ..scenario import time_function
+from .initial import initial_tracer, initial_water
 from ..sph.line.sections import find_crossings, section_average, set_buffer_conc, set_buffer_state
 
 CODES = {"left": 1, "right": 2}
