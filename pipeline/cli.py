@@ -3,6 +3,7 @@
 ``run``     one scene of a scenario file -> ``OUT/<key>/{particles,grid}.nc, run.json``
 ``sweep``   a ``[[sweep]]`` (or cases) in parallel through dask -> run table + CSV
 ``report``  the reports (``pipeline.report.build_reports``)
+``compare`` judge a finished run by its scene's exact solution (``pipeline.compare.judge``)
 ``list``    the cases and sweeps of a scenario file
 
 Exit codes: 0 done; 1 a sweep run failed (or no scheduler / dask-jobqueue, or the
@@ -142,6 +143,34 @@ def cmd_report(args) -> int:
     return EXIT_OK
 
 
+def cmd_compare(args) -> int:
+    import json
+    import math
+
+    from pipeline.compare.judge import format_judgement, judge
+
+    try:
+        j = judge(args.run_dir)
+    except (FileNotFoundError, ValueError) as exc:
+        _err(f"{args.run_dir}: {exc}")
+        return EXIT_SCENARIO
+    if args.json:
+        def clean(v):
+            if isinstance(v, float) and not math.isfinite(v):
+                return None
+            if isinstance(v, dict):
+                return {k: clean(x) for k, x in v.items()}
+            if isinstance(v, list):
+                return [clean(x) for x in v]
+            if hasattr(v, "item"):
+                return clean(v.item())
+            return v
+        print(json.dumps(clean(j), indent=1))
+    else:
+        print(format_judgement(j))
+    return EXIT_OK
+
+
 def cmd_list(args) -> int:
     from pipeline.scenario import expand_sweep, load_scenario
 
@@ -246,6 +275,19 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", metavar="DIR", default="reports",
                      help="report directory (default: %(default)s)")
     rep.set_defaults(func=cmd_report)
+
+    cmp_ = sub.add_parser(
+        "compare", help="judge a finished run by its scene's exact solution",
+        formatter_class=_Formatter,
+        description=_para("Read a finished run directory (run.json, grid.nc, particles.nc) "
+                          "and print the metrics of its scene's exact solution ([case.compare] "
+                          "of the run, else of its scenario file, else inferred) at each "
+                          "output time: the records the reports use."),
+        epilog="example: python -m pipeline compare data/runs/<key> --json")
+    cmp_.add_argument("run_dir", metavar="RUN_DIR", help="a run directory")
+    cmp_.add_argument("--json", action="store_true",
+                      help="print JSON (non-finite numbers as null)")
+    cmp_.set_defaults(func=cmd_compare)
 
     ls = sub.add_parser(
         "list", help="list the cases and sweeps of a scenario file",

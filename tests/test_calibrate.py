@@ -15,7 +15,7 @@ from pipeline.calibrate import (
 )
 
 ROOT = Path(__file__).resolve().parents[1]
-CSV = ROOT / "scenarios" / "observations" / "case2_stations.csv"
+CSV = ROOT / "data" / "observations" / "case2_stations.csv"
 SCENE = ROOT / "scenarios" / "case2_unit_step.toml"
 DU_TRUE = 3.0
 
@@ -106,7 +106,7 @@ def test_coarse_scan_through_dask_gives_the_same_fit():
 
     from pipeline.calibrate import calibrate, forward_exact, load_observations
 
-    obs = load_observations("scenarios/observations/case2_stations.csv")
+    obs = load_observations("data/observations/case2_stations.csv")
     serial = calibrate(obs, forward_exact)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=":0") as cluster, Client(cluster) as client:

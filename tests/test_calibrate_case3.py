@@ -15,7 +15,7 @@ from pipeline.calibrate.case3 import (
 from pipeline.exact.disk import centre_concentration, disk_concentration, leading_edge
 
 ROOT = Path(__file__).resolve().parents[1]
-CSV = ROOT / "scenarios" / "observations" / "case3_leading_edge.csv"
+CSV = ROOT / "data" / "observations" / "case3_leading_edge.csv"
 U = U_CASE3
 
 

@@ -1,6 +1,6 @@
 """Paper case 3: fit Du to the reported leading-edge positions of the disk tracer.
 
-The observations (``scenarios/observations/case3_leading_edge.csv``) are leading-edge
+The observations (``data/observations/case3_leading_edge.csv``) are leading-edge
 positions ``x_leading(t)``, not concentrations. They are passed to the generic
 :func:`pipeline.calibrate.fit.calibrate` as a ``t, x, C`` table with one dummy station
 (``x = 0``) whose "value" ``C`` is the leading-edge position; the forward model is the
@@ -67,7 +67,9 @@ def calibrate_case3(obs_csv, threshold=0.01, u=U_CASE3, bounds=(1.0, 1e6), Du_la
         return forward_leading_edge(Du, times, stations, threshold, u)
 
     res = calibrate(_as_obs(series), fw, bounds=bounds, coarse=coarse, **kw)
-    res.details.update(threshold=threshold, u=u, Du_label=float(Du_label))
+    res.details.update(threshold=threshold, u=u, Du_label=float(Du_label),
+                       misfit_label=f"RMS misfit of the leading-edge position x (m), "
+                                    f"threshold C = {threshold:g}")
     return res
 
 

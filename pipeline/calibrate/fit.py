@@ -213,8 +213,14 @@ def calibrate(obs, forward, bounds=(0.1, 50.0), coarse=8, xatol=1e-4, h_logDu=0.
         details={"optimizer": opt, "bracket_Du": (math.exp(a), math.exp(b))})
 
 
-def plot_misfit(result, path, title=None):
-    """PNG of the misfit curve: RMS misfit against Du (log axes), fit and band marked."""
+#: y-axis label of :func:`plot_misfit` unless the result's ``details["misfit_label"]`` says
+MISFIT_LABEL = "RMS misfit of C at the stations (-)"
+
+
+def plot_misfit(result, path, title=None, ylabel=None):
+    """PNG of the misfit curve: RMS misfit against Du (log axes), fit and band marked.
+    ``ylabel``: what the misfit measures (default ``result.details["misfit_label"]``,
+    else :data:`MISFIT_LABEL`)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -230,7 +236,7 @@ def plot_misfit(result, path, title=None):
     if np.all(cur[:, 1] > 0):
         ax.set_yscale("log")
     ax.set_xlabel("tracer diffusivity Du (m$^2$/s)")
-    ax.set_ylabel("RMS misfit of C (-)")
+    ax.set_ylabel(ylabel or (result.details or {}).get("misfit_label") or MISFIT_LABEL)
     ax.set_title(title or "Du calibration: misfit curve")
     ax.legend(fontsize=8)
     ax.grid(True, which="both", alpha=0.3)

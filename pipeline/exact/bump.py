@@ -144,8 +144,8 @@ class _Profile:
     breaks: tuple
 
 
-def _find_crest(bed: Callable) -> tuple[float, float]:
-    xs = np.linspace(0.0, CHANNEL_LENGTH, 25001)
+def _find_crest(bed: Callable, length: float = CHANNEL_LENGTH) -> tuple[float, float]:
+    xs = np.linspace(0.0, length, 25001)
     bs = np.asarray(bed(xs), dtype=float)
     i = int(np.argmax(bs))
     lo, hi = xs[max(i - 1, 0)], xs[min(i + 1, xs.size - 1)]
@@ -157,7 +157,7 @@ def _find_crest(bed: Callable) -> tuple[float, float]:
     return float(xs[i]), float(bs[i])
 
 
-def _build(q, h_out, g, bed) -> _Profile:
+def _build(q, h_out, g, bed, length=CHANNEL_LENGTH) -> _Profile:
     q, h_out, g = float(q), float(h_out), float(g)
     if not (q > 0.0 and h_out > 0.0 and g > 0.0):
         raise ValueError(f"q, h_out and g must be positive, got {q!r}, {h_out!r}, {g!r}")
@@ -167,9 +167,9 @@ def _build(q, h_out, g, bed) -> _Profile:
         x_c, b_max = 10.0, 0.2
         breaks = (8.0, 10.0, 12.0)
     else:
-        x_c, b_max = _find_crest(bed_fn)
+        x_c, b_max = _find_crest(bed_fn, length)
         breaks = (x_c,)
-    b_out = float(bed_fn(CHANNEL_LENGTH))
+    b_out = float(bed_fn(length))
     h_c = critical_depth(q, g)
     e_up = _head(h_c, q, g) + b_max
     e_down = _head(h_out, q, g) + b_out
@@ -189,25 +189,25 @@ def _build(q, h_out, g, bed) -> _Profile:
     if e_down - b_max >= 1.5 * h_c:
         raise ValueError("downstream head drowns the crest: flow is subcritical "
                          "everywhere, not transcritical")
-    x_a = brentq(lambda x: float(e_down - bed_fn(x)) - 1.5 * h_c, x_c, CHANNEL_LENGTH,
+    x_a = brentq(lambda x: float(e_down - bed_fn(x)) - 1.5 * h_c, x_c, length,
                  xtol=1e-14, rtol=4 * np.finfo(float).eps)
-    if f(CHANNEL_LENGTH) >= 0.0:
+    if f(length) >= 0.0:
         raise ValueError("supercritical flow reaches the outlet: h_out too small for a "
                          "jump inside the channel")
-    x_s = brentq(f, x_a, CHANNEL_LENGTH, xtol=1e-14, rtol=4 * np.finfo(float).eps)
+    x_s = brentq(f, x_a, length, xtol=1e-14, rtol=4 * np.finfo(float).eps)
     breaks = tuple(sorted(set(breaks + (x_s,))))
     return _Profile(q, h_out, g, bed_fn, x_c, b_max, h_c, e_up, e_down, x_s, breaks)
 
 
 @lru_cache(maxsize=32)
-def _build_default(q, h_out, g) -> _Profile:
-    return _build(q, h_out, g, None)
+def _build_default(q, h_out, g, length=CHANNEL_LENGTH) -> _Profile:
+    return _build(q, h_out, g, None, length)
 
 
-def _profile(q, h_out, g, bed) -> _Profile:
+def _profile(q, h_out, g, bed, length=CHANNEL_LENGTH) -> _Profile:
     if bed is None:
-        return _build_default(float(q), float(h_out), float(g))
-    return _build(q, h_out, g, bed)
+        return _build_default(float(q), float(h_out), float(g), float(length))
+    return _build(q, h_out, g, bed, length)
 
 
 def _depth(x, p: _Profile) -> np.ndarray:
@@ -221,7 +221,7 @@ def _depth(x, p: _Profile) -> np.ndarray:
     return h.astype(float)
 
 
-def goutal_maurel(x, q=0.18, h_out=0.33, g=_G, bed=None):
+def goutal_maurel(x, q=0.18, h_out=0.33, g=_G, bed=None, length=CHANNEL_LENGTH):
     r"""Steady transcritical flow with a jump over the Goutal-Maurel bump: ``(h, u)``.
 
     ``h u = q``; Bernoulli head ``q^2/(2 g h^2) + h + b`` equals
@@ -249,19 +249,21 @@ def goutal_maurel(x, q=0.18, h_out=0.33, g=_G, bed=None):
     bed : callable, optional
         Bed elevation ``b(x)`` (vectorised) replacing the default
         :func:`bump_bed`; it must have a single maximum (the crest, located
-        numerically) on ``[0, 25]``.
+        numerically) on ``[0, length]``.
+    length : float
+        Channel length [m] (the outlet, where ``h_out`` holds); default 25.
 
     Returns
     -------
     h, u : numpy.ndarray
         Depth [m] and velocity [m s^-1], shaped like ``x``.
     """
-    p = _profile(q, h_out, g, bed)
+    p = _profile(q, h_out, g, bed, length)
     h = _depth(x, p)
     return h, (p.q / h).astype(float)
 
 
-def goutal_maurel_jump(q=0.18, h_out=0.33, g=_G, bed=None) -> float:
+def goutal_maurel_jump(q=0.18, h_out=0.33, g=_G, bed=None, length=CHANNEL_LENGTH) -> float:
     r"""Position ``x_s`` [m] of the hydraulic jump of :func:`goutal_maurel`.
 
     Root (``brentq``) of ``M(h_super(x)) - M(h_sub_down(x))``,
@@ -271,7 +273,7 @@ def goutal_maurel_jump(q=0.18, h_out=0.33, g=_G, bed=None) -> float:
     ``x_s = 11.6655 m``. Raises ``ValueError`` when the flow is not
     transcritical with a jump inside the channel.
     """
-    return float(_profile(q, h_out, g, bed).x_s)
+    return float(_profile(q, h_out, g, bed, length).x_s)
 
 
 # Gauss-Legendre nodes for the travel-time integral.
@@ -297,7 +299,7 @@ def _integrate_dt(p: _Profile, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.bincount(idx, weights=panel, minlength=lo.size)
 
 
-def travel_time(x, q=0.18, h_out=0.33, g=_G, bed=None) -> np.ndarray:
+def travel_time(x, q=0.18, h_out=0.33, g=_G, bed=None, length=CHANNEL_LENGTH) -> np.ndarray:
     r"""Travel time ``tau(x) = integral_0^x dx' / u(x')`` [s] in the steady flow.
 
     ``1/u = h/q`` with ``h`` from :func:`goutal_maurel`. The integral is
@@ -308,7 +310,7 @@ def travel_time(x, q=0.18, h_out=0.33, g=_G, bed=None) -> np.ndarray:
     and ``tau'(x) = 1/u(x)`` away from the jump. ``x < 0`` gives negative
     times (the upstream flat state continued).
     """
-    p = _profile(q, h_out, g, bed)
+    p = _profile(q, h_out, g, bed, length)
     x = np.asarray(x, dtype=float)
     flat = x.ravel()
     order = np.argsort(flat, kind="stable")

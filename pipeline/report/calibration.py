@@ -13,18 +13,19 @@ import pandas as pd
 
 from ..calibrate import calibrate, forward_exact, forward_solver, load_observations, plot_misfit
 from ..calibrate.case3 import threshold_study
+from .data import data_file, report_config
 
-CASE2_OBS = "scenarios/observations/case2_stations.csv"
-CASE3_OBS = "scenarios/observations/case3_leading_edge.csv"
 
 
 def calibration_results(scenarios_dir="scenarios"):
-    """(case 2 results by forward model, case 3 results by threshold)."""
-    root = pathlib.Path(scenarios_dir).parent if pathlib.Path(scenarios_dir).name == "scenarios" \
-        else pathlib.Path(".")
-    obs2 = load_observations(root / CASE2_OBS)
-    solver = functools.partial(forward_solver, str(root / "scenarios/case2_unit_step.toml"), "du2",
-                               extra_overrides=("numerics.dx=100.0",))
+    """(station results by forward model, leading-edge results by threshold), as
+    ``data/report/studies.toml`` sets them up."""
+    cfg = report_config("studies")["calibration"]
+    st, le = cfg["stations"], cfg["leading_edge"]
+    obs2 = load_observations(data_file(st["observations"]))
+    solver = functools.partial(forward_solver,
+                               str(pathlib.Path(scenarios_dir) / f"{st['scenario']}.toml"),
+                               st["case"], extra_overrides=tuple(st.get("overrides", ())))
     from distributed import Client, LocalCluster
 
     from ..simulation.warmup import compile_kernels
@@ -34,10 +35,11 @@ def calibration_results(scenarios_dir="scenarios"):
     # optimiser that refines it is sequential
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=":0") as cluster, Client(cluster) as client:
-        solved = calibrate(obs2, solver, bounds=(0.1, 50.0), coarse=8, client=client)
+        solved = calibrate(obs2, solver, bounds=tuple(st.get("bounds", (0.1, 50.0))),
+                           coarse=int(st.get("coarse", 8)), client=client)
     case2 = {"SPH solver, dx = 100 m": solved,
              "exact (Ogata-Banks + slug)": calibrate(obs2, forward_exact)}
-    case3 = threshold_study(root / CASE3_OBS)
+    case3 = threshold_study(data_file(le["observations"]))
     return case2, case3
 
 

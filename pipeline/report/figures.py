@@ -9,9 +9,8 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..compare import dambreak_parameters, exact_profiles, load_run
-from ..compare.metrics import advection_exact_profiles
-from ..exact import stoker_state
+from ..compare import load_run
+from ..exact import registry
 
 __all__ = ["profile_figure", "sweep_error_figure", "peer_figure", "save"]
 
@@ -31,33 +30,37 @@ def _label_t(t: float) -> str:
 
 
 def profile_figure(run_dir, t: float, exact: str | None, record: dict | None, path,
-                   title: str = "") -> pathlib.Path:
+                   title: str = "", given: dict | None = None) -> pathlib.Path:
     """Depth, velocity and (first tracer) concentration at time ``t``: grid line,
-    particle markers and the exact solution."""
+    particle markers and the exact solution ``exact`` (a registered name; ``given``: its
+    parameters from ``[case.compare]``, the rest from the run's scene), with the record
+    positions the solution marks (fronts, shock, contact) as dotted verticals."""
     run = load_run(run_dir)
     i = int(np.argmin(np.abs(run.times - t)))
     scene = run.scene()
-    g = float(scene.physics.g)
     tracer = run.tracer_names[0] if run.tracer_names else None
     xg = run.grid["x"]
     xp = run.particles["x"][:, i]
-    params = None
-    if exact in ("ritter", "stoker"):
-        params = dambreak_parameters(scene)
+    sol = registry.get(exact) if exact else None
+    spec = sol.report if sol is not None else registry.ReportSpec()
     xe = np.linspace(xg[0], xg[-1], max(4001, xg.size))
     he = ue = ce = None
-    if params is not None:
-        he, ue, ce = exact_profiles(exact, params, xe, t, g, tracer=tracer)
-    elif exact in ("tophat", "unit_step", "bump"):
-        he, ue, ce = advection_exact_profiles(exact, run.parameters, xe, t, g, tracer=tracer)
+    params = None
+    if sol is not None:
+        params = sol.resolve(scene, {k: v for k, v in (given or {}).items()
+                                     if k in sol.Params.model_fields})
+        try:
+            he, ue, ce = sol.profiles(params, xe, t, tracer=tracer)
+        except NotImplementedError:
+            pass
 
     rows = [("h", "depth h (m)"), ("u", "velocity u (m/s)")]
     if tracer:
         rows.append((tracer, f"concentration {tracer} (kg/m³)"))
     fig = Figure(figsize=(9, 2.6 * len(rows) + 0.6))
-    axes = fig.subplots(len(rows), 1, sharex=True)
+    axes = np.atleast_1d(fig.subplots(len(rows), 1, sharex=True))
     du = float(scene.tracer[tracer].Du) if tracer else 0.0
-    for ax, (var, ylabel) in zip(np.atleast_1d(axes), rows):
+    for ax, (var, ylabel) in zip(axes, rows):
         if var in run.grid:
             ax.plot(xg, run.grid[var][i], "-", color="C0", lw=1.4, label="SPH on the grid")
         if var in run.particles:
@@ -65,7 +68,7 @@ def profile_figure(run_dir, t: float, exact: str | None, record: dict | None, pa
                     label="SPH particles")
         ref = {"h": he, "u": ue}.get(var, ce)
         if ref is not None:
-            lab = f"exact ({exact.capitalize()})"
+            lab = f"exact ({sol.describe()})"
             ls = "-"
             if var == tracer and du > 0:
                 lab = f"exact for Du = 0 (does not apply: Du = {du:g} m²/s)"
@@ -74,25 +77,16 @@ def profile_figure(run_dir, t: float, exact: str | None, record: dict | None, pa
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=8)
-    ax = np.atleast_1d(axes)[-1]
-    ax.set_xlabel("x (m)")
-    if exact == "stoker" and params is not None:
-        st = stoker_state(params["h_left"], params["h_right"], g)
-        margin = float((record or {}).get("reach_margin", 20.0) or 20.0)
-        lo = params["x0"] + st["head_speed"] * t - 3 * margin
-        hi = params["x0"] + st["shock_speed"] * t + 3 * margin
-        ax.set_xlim(max(lo, xg[0]), min(hi, xg[-1]))
-        if record:
-            for a in np.atleast_1d(axes):
-                for key, col, lab in (("shock_exact", "k", None), ("contact_exact", "0.5", None)):
-                    v = record.get(key)
-                    if v is not None and np.isfinite(v):
-                        a.axvline(v, color=col, lw=0.6, ls=":")
-    elif exact == "ritter" and record:
-        for key, col in (("front_exact", "k"), ("front_particle", "C1"), ("front_grid", "C0")):
-            v = record.get(key)
-            if v is not None and np.isfinite(v):
-                np.atleast_1d(axes)[0].axvline(v, color=col, lw=0.7, ls=":")
+    axes[-1].set_xlabel("x (m)")
+    if spec.zoom is not None and params is not None:
+        lo, hi = spec.zoom(params, t, record)
+        axes[-1].set_xlim(max(lo, xg[0]), min(hi, xg[-1]))
+    if record:
+        for a in (axes if spec.overlay_all else axes[:1]):
+            for key, col in spec.overlays:
+                v = record.get(key)
+                if v is not None and np.isfinite(v):
+                    a.axvline(v, color=col, lw=0.7, ls=":")
     fig.suptitle(f"{title} — {_label_t(t)}" if title else _label_t(t))
     fig.tight_layout()
     return save(fig, path)
@@ -103,7 +97,8 @@ def _loglog_ok(values) -> bool:
     return bool(np.all(np.isfinite(v) & (v > 0))) and v.size > 0
 
 
-def sweep_error_figure(conv: dict, path, title: str, xlabel: str = "dx (m)") -> pathlib.Path:
+def sweep_error_figure(conv: dict, path, title: str, xlabel: str = "particle spacing dx (m)",
+                       ylabel: str = "relative error (-)") -> pathlib.Path:
     """Errors against dx (log-log), one line per (quantity, t), fitted order in the
     legend. ``conv``: label -> convergence table (:func:`convergence_table`)."""
     fig = Figure(figsize=(7, 5))
@@ -123,7 +118,7 @@ def sweep_error_figure(conv: dict, path, title: str, xlabel: str = "dx (m)") -> 
         ax.text(0.5, 0.5, "no finite errors to plot", ha="center", va="center",
                 transform=ax.transAxes)
     ax.set_xlabel(xlabel)
-    ax.set_ylabel("error (relative, dimensionless)")
+    ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(alpha=0.3, which="both")
     if n:

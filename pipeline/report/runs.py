@@ -14,69 +14,39 @@ from typing import Any, Callable, Optional
 
 import pandas as pd
 
-__all__ = ["PROFILES", "Job", "plan_jobs", "run_jobs", "get_run_sweep", "fallback_run_sweep"]
+__all__ = ["PROFILES", "load_profiles", "Job", "plan_jobs", "run_jobs", "get_run_sweep", "fallback_run_sweep"]
 
-#: Report profiles. Per scenario file (its stem): ``cases`` maps a case to the overrides
-#: it runs with ({} = as the file says), ``sweeps`` maps a sweep name to
-#: ``{"cases": [...]}`` (a ``[[sweep]]`` of the file, restricted to those cases; None =
-#: all its cases) or to an ad-hoc sweep ``{"case": ..., "values": {key: [...]}, ...}``
-#: run here by overriding the case. ``"*"`` means every case / every sweep of every
-#: file under ``scenarios/``.
-PROFILES: dict[str, dict[str, Any]] = {
-    "quick": {
-        "description": (
-            "Coarse runs of every case of case5_dambreak only to check the chain end to end "
-            "(dry bed dx = 1 m; wet bed dx = 4 m and Du = 100 wet bed dx = 8 m, both to "
-            "t = 50 s only), plus a two-point dx sweep of the dry bed. Not the paper's "
-            "resolution: the numbers are not results."),
-        "scenarios": {
-            "case5_dambreak": {
-                "cases": {
-                    "dry_bed": {"numerics.dx": 1.0},
-                    "wet_bed": {"numerics.dx": 4.0, "output.times": [50.0]},
-                    "wet_bed_du100": {"numerics.dx": 8.0, "output.times": [50.0]},
-                },
-                "sweeps": {
-                    "dx_quick": {
-                        "case": "dry_bed",
-                        "values": {"numerics.dx": [2.0, 1.0]},
-                        "description": "Two coarse resolutions of 5a (checks the sweep pages).",
-                    },
-                },
-            },
-            "case1_tophat": {"cases": {"tophat_sharp": {}}, "sweeps": {}},
-            "case2_unit_step": {"cases": {"du2": {}}, "sweeps": {}},
-            "case4_bump": {"cases": {"bump": {"numerics.dx": 0.1, "output.times": [5.0],
-                                              "output.grid_dx": 0.05}}, "sweeps": {}},
-        },
-    },
-    "default": {
-        "description": (
-            "Every case of case5_dambreak at the paper resolution (dry bed dx = 0.5 m, wet "
-            "beds dx = 1 m), the dry-bed resolution sweep `dx` (0.5, 0.25, 0.125 m), the "
-            "wet-bed sweep `dx_wet` (2, 1, 0.5 m) for Du = 0 and Du = 100 (RKL2 diffusion), "
-            "and the lake at rest over a bump (100 gravity-wave crossings); a CFL sweep of 5b; cases "
-            "1, 2 and 4 at the paper resolution with the top-hat dx sweep; sensitivity sweeps "
-            "over Du and Manning n; the calibration examples."),
-        "scenarios": {
-            "case5_dambreak": {
-                "cases": {"dry_bed": {}, "wet_bed": {}, "wet_bed_du100": {}},
-                "sweeps": {"dx": {"cases": None}, "dx_wet": {"cases": None},
-                           "cfl": {"cases": None}},
-            },
-            "lake_at_rest": {"cases": {"bump": {}}, "sweeps": {}},
-            "case1_tophat": {"cases": {"tophat": {}, "tophat_sharp": {}}, "sweeps": {"dx": {"cases": None}}},
-            "case2_unit_step": {"cases": {"du0": {}, "du2": {}, "du50": {}}, "sweeps": {}},
-            "case4_bump": {"cases": {"bump": {}}, "sweeps": {}},
-            "sensitivity_unit_step": {"cases": {}, "sweeps": {"du": {"cases": None},
-                                                              "manning": {"cases": None}}},
-        },
-    },
-    "full": {
-        "description": "Every case and every sweep of every scenario file under scenarios/.",
-        "scenarios": "*",
-    },
-}
+def _normalise(profile: dict) -> dict:
+    """A profile as read from TOML, with each sweep entry's ``cases`` made explicit
+    (None: all the sweep's cases) unless it is an ad-hoc sweep."""
+    out = dict(profile)
+    scen = out.get("scenarios", {})
+    if isinstance(scen, dict):
+        for what in scen.values():
+            for name, sw in list((what.get("sweeps") or {}).items()):
+                sw = dict(sw or {})
+                if "values" not in sw:
+                    sw.setdefault("cases", None)
+                what["sweeps"][name] = sw
+            what.setdefault("cases", {})
+            what.setdefault("sweeps", {})
+    return out
+
+
+def load_profiles() -> dict[str, dict[str, Any]]:
+    """The report profiles of ``data/report/profiles.toml``."""
+    from .data import report_config
+
+    return {name: _normalise(p) for name, p in report_config("profiles").items()}
+
+
+#: Report profiles (``data/report/profiles.toml``). Per scenario file (its stem):
+#: ``cases`` maps a case to the overrides it runs with ({} = as the file says),
+#: ``sweeps`` maps a sweep name to ``{"cases": [...]}`` (a ``[[sweep]]`` of the file,
+#: restricted to those cases; None = all its cases) or to an ad-hoc sweep
+#: ``{"case": ..., "values": {key: [...]}, ...}`` run here by overriding the case.
+#: ``"*"`` means every case / every sweep of every file under ``scenarios/``.
+PROFILES: dict[str, dict[str, Any]] = load_profiles()
 
 
 @dataclass

@@ -4,7 +4,7 @@ C(t) at the stations x = 3000 m and x = 4500 m, t = 0, 200, ..., 9600 s, from th
 solution ``pipeline.exact.unit_step`` (step inflow C = 1 at x = 0 plus the initial slug
 C = 1 on [0, 1000] m) with u = 0.5 m/s and a stated Du = 3.0 m^2/s. No noise is added.
 
-    /work/main/.venv/bin/python scenarios/observations/make_case2_stations.py
+    /work/main/.venv/bin/python data/observations/make_case2_stations.py
 """
 from pathlib import Path
 

@@ -1,0 +1,83 @@
+"""Reading a finished run: ``load_run(run_dir)`` -> :class:`Run`.
+
+One run is a directory ``OUT/<key>/`` with ``grid.nc`` (dims ``time, x``; dry points
+NaN), ``particles.nc`` (dims ``trajectory, time``) and ``run.json``.
+"""
+from __future__ import annotations
+
+import json
+import pathlib
+
+import numpy as np
+
+__all__ = ["Run", "load_run"]
+
+
+class Run:
+    """A run directory read into memory: ``summary`` (run.json), ``times`` (model s),
+    ``grid`` (dict name -> (n_times, n_x) array, plus ``x``) and ``particles`` (dict
+    name -> (n_particles, n_times) array)."""
+
+    def __init__(self, path, summary, times, grid, particles):
+        self.path = pathlib.Path(path)
+        self.summary = summary
+        self.times = times
+        self.grid = grid
+        self.particles = particles
+
+    @property
+    def parameters(self) -> dict:
+        return self.summary.get("parameters", {})
+
+    @property
+    def tracer_names(self) -> list[str]:
+        return list(self.parameters.get("tracer", {}))
+
+    @property
+    def compare(self) -> dict | None:
+        """The ``[case.compare]`` table the run was made with (run.json), or None."""
+        return self.summary.get("compare")
+
+    def scene(self):
+        """The validated Scene of the run's parameters (``compare`` left at default)."""
+        from ..scenario import Scene
+
+        return Scene.model_validate(self.parameters)
+
+
+def _read_nc(path) -> tuple[np.ndarray, dict]:
+    import xarray as xr
+
+    with xr.open_dataset(path, decode_times=False) as ds:
+        out = {k: np.asarray(ds[k].values, dtype=float) for k in ds.data_vars}
+        for c in ds.coords:
+            if c != "time":
+                out[c] = np.asarray(ds[c].values, dtype=float)
+        t = np.asarray(ds["time"].values, dtype=float)
+    return t, out
+
+
+def load_run(run_dir) -> Run:
+    """Read ``run.json``, ``grid.nc`` and ``particles.nc`` of one run directory.
+
+    Times are model seconds from ``run.json["times"]`` (the files' CF times are read
+    undecoded and must agree with them)."""
+    d = pathlib.Path(run_dir)
+    f = d / "run.json"
+    if not f.exists():
+        raise FileNotFoundError(f"{d}: no run.json (unfinished run?)")
+    summary = json.loads(f.read_text())
+    files = summary.get("files") or {}
+    gpath = d / files.get("grid", "grid.nc")
+    ppath = d / files.get("particles", "particles.nc")
+    for p in (gpath, ppath):
+        if not p.exists():
+            raise FileNotFoundError(f"{d}: missing {p.name} (status {summary.get('status')!r})")
+    tg, grid = _read_nc(gpath)
+    tp, particles = _read_nc(ppath)
+    times = np.asarray(summary.get("times") or tg, dtype=float)
+    if len(times) != len(tg) or len(times) != len(tp):
+        raise ValueError(f"{d}: run.json has {len(times)} times, grid.nc {len(tg)}, "
+                         f"particles.nc {len(tp)}")
+    # grid fields are (time, x); particle fields (trajectory, time)
+    return Run(d, summary, times, grid, particles)

@@ -1,0 +1,199 @@
+"""Exact solutions as registered objects: parameters, profiles, metrics and report sections.
+
+A scene names its judge in ``[case.compare]`` (``exact = "<name>"``) and may give the
+solution's parameters there (``h_left = 1.0``, ...). Each registered
+:class:`ExactSolution`
+
+* declares its parameters as a pydantic model (:attr:`ExactSolution.Params`), whose
+  fields left out of ``[case.compare]`` are taken from the scene where that is
+  unambiguous (:meth:`ExactSolution.from_scene`), else :class:`ParameterError` names the
+  key to give;
+* gives its profiles ``(h, u, C)`` at ``(x, t)`` (:meth:`ExactSolution.profiles`);
+* adds its metrics to a run's record (:meth:`ExactSolution.metrics`);
+* says what the report shows for it (:attr:`ExactSolution.report`, a :class:`ReportSpec`).
+
+``get(name)`` returns the registered solution, ``names()`` lists them, ``infer(scene)``
+picks one from the initial state when a scene names none.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, ClassVar, Mapping, Optional
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, PrivateAttr, ValidationError
+
+__all__ = ["ExactSolution", "Parameters", "ParameterError", "ReportSpec", "Table",
+           "register", "get", "names", "infer", "REGISTRY"]
+
+
+class ParameterError(ValueError):
+    """A parameter of an exact solution that is neither given nor taken from the scene."""
+
+    def __init__(self, key: str, message: str, solution: str = ""):
+        self.key = key
+        where = f" (exact = {solution!r})" if solution else ""
+        super().__init__(f"[case.compare] {key}{where}: {message}")
+
+
+class Parameters(BaseModel):
+    """Base of the parameter models: unknown keys are errors; ``None`` = from the scene."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    _scene: Any = PrivateAttr(default=None)
+
+    @property
+    def scene(self):
+        """The scene the parameters were resolved against (None when built directly)."""
+        return self._scene
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table of a case page: a heading, the record columns it shows and a note."""
+
+    title: str
+    columns: tuple
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class ReportSpec:
+    """What the report shows for one exact solution.
+
+    ``tables``: extra tables of the case page; ``notes``: column notes (key -> text);
+    ``overlays``: record keys drawn as dotted verticals on the profile figures
+    (``(key, colour)``), on every axis (``overlay_all``) or the depth axis only;
+    ``zoom(params, t, record)`` -> x limits of the profile figures (None: whole channel);
+    ``peers``: which entry kind of the peers' data applies (``"sweep"``: error against dx
+    and wall time on the sweep pages; ``"case"``: beside the peers on the case page);
+    ``sweep_quantities(applies_c)`` / ``sweep_sets(applies_c)``: the convergence
+    quantities of a sweep page and the error figure's lines (label -> quantity);
+    ``summary(record)``: the SUMMARY.md line of a record (after ``t`` and ``dx``).
+    """
+
+    tables: tuple = ()
+    notes: Mapping[str, str] = field(default_factory=dict)
+    overlays: tuple = ()
+    overlay_all: bool = True
+    zoom: Optional[Callable] = None
+    peers: Optional[str] = None
+    sweep_quantities: Callable = lambda applies: (["l1_h", "l2_h", "linf_h", "l1_u"]
+                                                  + (["l1_c"] if applies else [])
+                                                  + ["l1_h_domain_mean"])
+    sweep_sets: Callable = lambda applies: ({"L1 h": "l1_h", "L1 u": "l1_u"}
+                                            | ({"L1 C": "l1_c"} if applies else {}))
+    summary: Optional[Callable] = None
+    caption: str = ""
+
+
+class ExactSolution:
+    """One exact solution. Subclasses set ``name``, ``title``, ``Params`` and ``report``
+    and implement :meth:`from_scene`, :meth:`profiles` and :meth:`metrics`."""
+
+    name: ClassVar[str] = ""
+    title: ClassVar[str] = ""
+    Params: ClassVar[type[Parameters]] = Parameters
+    report: ClassVar[ReportSpec] = ReportSpec()
+
+    # ---- parameters
+    def validate_given(self, given: Mapping[str, Any]) -> dict:
+        """Check the keys and types of the parameters given in ``[case.compare]``
+        (without a scene); returns them as validated. Raises ``ValueError`` naming the
+        key."""
+        try:
+            p = self.Params.model_validate(dict(given))
+        except ValidationError as exc:
+            err = exc.errors()[0]
+            key = ".".join(str(v) for v in err["loc"]) or "?"
+            msg = ("not a parameter of this exact solution; parameters: "
+                   + ", ".join(self.Params.model_fields)) if err["type"] == "extra_forbidden" \
+                else err["msg"]
+            raise ParameterError(key, msg, self.name) from None
+        return p.model_dump(exclude_unset=True)
+
+    def from_scene(self, scene) -> dict[str, Callable[[], Any]]:
+        """Parameter name -> function of no argument giving its value from ``scene``
+        (raising :class:`ParameterError` where the scene does not fix it)."""
+        return {}
+
+    def resolve(self, scene, given: Mapping[str, Any] | None = None) -> Parameters:
+        """The parameters: ``given`` (``[case.compare]``), the rest from ``scene``."""
+        vals = self.validate_given(given or {})
+        fields = self.Params.model_fields
+        for key, get_value in self.from_scene(scene).items():
+            if key in fields and vals.get(key) is None:
+                vals[key] = get_value()
+        missing = [k for k, f in self.Params.model_fields.items()
+                   if f.is_required() and vals.get(k) is None]
+        if missing:
+            raise ParameterError(missing[0], "not given and not taken from the scene",
+                                 self.name)
+        p = self.Params.model_validate(vals)
+        p._scene = scene
+        return p
+
+    def detect(self, scene) -> bool:
+        """Whether this solution is the one a scene without ``exact`` evidently asks for."""
+        return False
+
+    # ---- what it gives
+    def profiles(self, p: Parameters, x, t: float, tracer: Optional[str] = None):
+        """``(h, u, C)`` at ``x`` and time ``t`` (``C`` None without a tracer)."""
+        raise NotImplementedError(f"{self.name}: no profiles")
+
+    def metrics(self, rec: dict, run, i: int, t: float, p: Parameters) -> None:
+        """Add this solution's fields to ``rec`` for output ``i`` (time ``t``) of ``run``."""
+
+    def describe(self) -> str:
+        return self.title or self.name
+
+
+REGISTRY: dict[str, ExactSolution] = {}
+
+
+def register(cls):
+    """Class decorator: register one instance of an :class:`ExactSolution` subclass."""
+    REGISTRY[cls.name] = cls()
+    return cls
+
+
+def _load() -> None:
+    """Import the modules that register the shipped solutions (idempotent)."""
+    from . import judge_advection, judge_dambreak, judge_steady  # noqa: F401
+
+
+def names() -> tuple:
+    """The registered names, in registration order."""
+    _load()
+    return tuple(REGISTRY)
+
+
+def get(name: str) -> ExactSolution:
+    """The registered solution ``name`` (``ValueError`` listing the names otherwise)."""
+    _load()
+    try:
+        return REGISTRY[name]
+    except KeyError:
+        raise ValueError(f"unknown exact solution {name!r}; registered: "
+                         f"{', '.join(REGISTRY)}") from None
+
+
+def infer(scene) -> Optional[str]:
+    """The first registered solution that :meth:`~ExactSolution.detect` s the scene."""
+    _load()
+    for name, sol in REGISTRY.items():
+        try:
+            if sol.detect(scene):
+                return name
+        except ValueError:
+            continue
+    return None
+
+
+def sample_uniform(values: np.ndarray, key: str, solution: str, what: str) -> float:
+    """The one value of a field that must be uniform (else :class:`ParameterError`)."""
+    v = np.asarray(values, float)
+    if v.size == 0 or not np.all(np.isfinite(v)) or np.ptp(v) > 1e-12 * max(1.0, abs(v[0])):
+        raise ParameterError(key, f"the scene's {what} is not uniform; give {key}", solution)
+    return float(v[0])

@@ -1,0 +1,102 @@
+"""One page per case: the run, its errors and diagnostics, the sections its exact solution
+declares (tables, peers, notes) and the profiles against the exact solution."""
+from __future__ import annotations
+
+import html
+import pathlib
+
+import pandas as pd
+
+from ..exact import registry
+from . import figures
+from .layout import fmt, img, notes, page, rel, slug, table, write
+from .peers import case_peers_section
+from .runs import Job
+
+__all__ = ["case_page", "CASE_COLUMNS"]
+
+CASE_COLUMNS = ["t", "dx", "n_particles", "steps", "wall_s", "l1_h", "l2_h", "linf_h",
+                "l1_u", "l2_u", "linf_u", "l1_c", "l2_c", "linf_c", "exact_applies_c",
+                "l1_h_domain_mean", "mass_drift", "c_min", "c_max", "c_exact_kept", "h_min",
+                "volume_drift"]
+_GENERIC_NOTES = ["t", "dx", "l1_h, l2_h, linf_h", "l1_u, l2_u, linf_u", "l1_c, l2_c, linf_c",
+                  "l1_h_domain_mean", "mass_drift", "c_min, c_max", "c_exact_kept", "h_min",
+                  "volume_drift"]
+
+
+def _spec(exact):
+    return registry.get(exact).report if exact else registry.ReportSpec()
+
+
+def case_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, profile_name: str,
+              measured, log) -> tuple[pathlib.Path, dict]:
+    """Write ``<out_dir>/<scenario>/<case>.html``; return it and the case's headline."""
+    sdir = out_dir / job.scenario
+    path = sdir / f"{slug(job.name)}.html"
+    scene = measured.scene(job, job.name)
+    parts = []
+    title = f"{job.scenario}: case {job.name}"
+    if scene is not None and scene.description:
+        parts.append(f"<p>{html.escape(scene.description)}</p>")
+    exact = scene.compare.exact if scene is not None else None
+    given = scene.compare.given() if scene is not None else {}
+    sol = registry.get(exact) if exact else None
+    spec = _spec(exact)
+    shown = html.escape(f"{exact} ({sol.describe()})" if sol else str(exact))
+    parts.append(f"<p>Exact solution: <b>{shown}</b>"
+                 + (" with " + ", ".join(f"<code>{html.escape(k)} = {html.escape(str(v))}</code>"
+                                         for k, v in given.items()) if given else "")
+                 + f". Profile <code>{html.escape(profile_name)}</code>"
+                 + (": overrides " + ", ".join(f"<code>{html.escape(k)} = {html.escape(str(v))}"
+                                               f"</code>" for k, v in job.overrides.items())
+                    if job.overrides else ": the scenario's own values") + ".</p>")
+    headline: dict = {"scenario": job.scenario, "case": job.name, "exact": exact,
+                      "page": path, "records": []}
+    failed = job.rows[job.rows["status"] == "failed"] if job.rows is not None else None
+    if job.error:
+        parts.append(f'<p class="bad">This case could not run: {html.escape(job.error)}</p>')
+    if failed is not None and not failed.empty:
+        parts.append('<h2 class="bad">Failed run</h2>' + table(failed, ["key", "error"]))
+    if df.empty:
+        parts.append('<p class="bad">No finished run to show.</p>')
+        write(path, page(title, "\n".join(parts), "../index.html"), log)
+        return path, headline
+    df = df.sort_values("t")
+    first = df.iloc[0]
+    terms = str(first.get("terms", ""))
+    parts.append(f"<p>dx = {fmt(first['dx'])} m, output grid spacing "
+                 f"{fmt(first.get('grid_dx'))} m, {fmt(first.get('n_particles'), 'g')} particles, "
+                 f"{fmt(first.get('steps'), 'g')} steps, {fmt(first['wall_s'])} s wall time. Run "
+                 f"<a href=\"{html.escape(rel(pathlib.Path(first['run_dir']) / 'run.json', sdir))}\">"
+                 f"{html.escape(str(first['key']))}</a>.</p>")
+    parts.append("<h2>Terms the run used</h2><ul>" + "".join(
+        f"<li><code>{html.escape(t.strip())}</code></li>" for t in terms.split(",") if t.strip())
+        + "</ul>")
+    parts.append("<h2>Errors and diagnostics</h2>" + table(df, CASE_COLUMNS))
+    if spec.peers == "case":
+        parts.append(case_peers_section(exact, df, job, out_dir, log))
+    for tab in spec.tables:
+        note = f"<p>{html.escape(tab.note)}</p>" if tab.note else ""
+        parts.append(f"<h2>{html.escape(tab.title)}</h2>{note}" + table(df, list(tab.columns)))
+    if "exact_applies_c" in df and not bool(first.get("exact_applies_c", True)):
+        parts.append(f'<p class="note">Du = {fmt(first.get("Du"))} m²/s: the tracer is '
+                     "diffused; no closed form covers C, so its position and C errors "
+                     "are measured against the Du = 0 solution only as a guide "
+                     "(exact_applies_c = False). The resolution sweep's finest run is "
+                     "the reference for C where a sweep covers this case.</p>")
+    parts.append(notes(_GENERIC_NOTES + list(spec.notes), spec.notes))
+    parts.append("<h2>Profiles</h2>")
+    for _, rec in df.iterrows():
+        t = float(rec["t"])
+        fig = sdir / "figures" / f"{slug(job.name)}_t{slug(f'{t:g}')}.png"
+        figures.profile_figure(rec["run_dir"], t, exact, rec.to_dict(), fig,
+                               title=f"{job.scenario} / {job.name}, dx = {rec['dx']:g} m",
+                               given=given)
+        log(f"writing {fig}")
+        parts.append(img(rel(fig, sdir), f"profiles of {job.name} at t = {t:g} s"))
+    parts.append('<p class="note">Lines: SPH fields interpolated on the output grid; '
+                 "markers: the particles; black: the exact solution. "
+                 + html.escape(spec.caption) + "</p>")
+    headline["records"] = df.to_dict("records")
+    write(path, page(title, "\n".join(parts), "../index.html"), log)
+    return path, headline

@@ -1,0 +1,120 @@
+"""``SUMMARY.md``: the headline numbers a person reads, with the long tables (resolution
+studies, swept values, station quantities) written to CSV files under ``tables/`` that
+it links."""
+from __future__ import annotations
+
+import pathlib
+
+import numpy as np
+import pandas as pd
+
+from ..exact import registry
+from .layout import fmt, slug
+
+__all__ = ["case_lines", "sweep_lines", "write_table", "summary_markdown"]
+
+
+def write_table(df: pd.DataFrame, out_dir: pathlib.Path, name: str, log) -> str:
+    """Write ``<out_dir>/tables/<name>.csv``; return its link relative to ``out_dir``."""
+    path = out_dir / "tables" / f"{slug(name)}.csv"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    df.to_csv(path, index=False)
+    log(f"writing {path}")
+    return path.relative_to(out_dir).as_posix()
+
+
+def _cost(r) -> str:
+    return (f"{fmt(r.get('n_particles'), 'g')} particles, {fmt(r.get('steps'), 'g')} steps, "
+            f"wall {fmt(r.get('wall_s'))} s")
+
+
+def case_lines(h: dict) -> list[str]:
+    """One line per output time of a case: its exact solution's headline numbers."""
+    lines = [f"### {h['scenario']} / {h['case']} (exact: {h['exact']})", ""]
+    if not h["records"]:
+        return lines + ["No finished run.", ""]
+    spec = registry.get(h["exact"]).report if h["exact"] else registry.ReportSpec()
+    for r in h["records"]:
+        body = spec.summary(r, fmt) if spec.summary else (
+            f"solute mass drift {fmt(r.get('mass_drift'))}; C in [{fmt(r.get('c_min'), '.4g')}, "
+            f"{fmt(r.get('c_max'), '.4g')}]")
+        lines.append(f"- t = {fmt(r['t'], 'g')} s, dx = {fmt(r['dx'], 'g')} m: {body}; {_cost(r)}")
+    return lines + [""]
+
+
+def sweep_lines(s: dict, out_dir: pathlib.Path, log) -> list[str]:
+    """A sweep's headline: per case the fitted orders (or the range of errors over the
+    swept values) and the cheapest run reaching 1 %, the full tables as CSV links."""
+    lines = [f"### {s['scenario']} / sweep {s['sweep']}", ""]
+    if not s["cases"]:
+        return lines + ["No finished run.", ""]
+    for case, c in s["cases"].items():
+        base = f"{s['scenario']}_{s['sweep']}_{case}"
+        bk = c.get("by_key")
+        if bk is not None and not bk.empty:
+            link = write_table(bk, out_dir, base + "_by_value", log)
+            keys = [k for k in bk.columns if "." in k]
+            q = next((k for k in ("l1_h", "l1_c", "l1_u") if k in bk and bk[k].notna().any()),
+                     None)
+            rng = ""
+            if q is not None and keys:
+                lo, hi = bk.loc[bk[q].idxmin()], bk.loc[bk[q].idxmax()]
+                rng = (f": {q} from {fmt(lo[q], '.3g')} ({keys[0]} = {fmt(lo[keys[0]], 'g')}) "
+                       f"to {fmt(hi[q], '.3g')} ({keys[0]} = {fmt(hi[keys[0]], 'g')})")
+            lines.append(f"- {case} (exact: {c['exact']}){rng}; "
+                         f"[table of every swept value]({link})")
+            continue
+        conv = c["conv"]
+        if conv is None or conv.empty:
+            lines.append(f"- {case} (exact: {c['exact']}): no errors")
+            continue
+        link = write_table(conv, out_dir, base + "_orders", log)
+        main = conv[conv["quantity"] == conv["quantity"].iloc[0]]
+        orders = "; ".join(
+            f"t = {fmt(t, 'g')} s: {g['quantity'].iloc[0]} "
+            + " / ".join(fmt(e, '.3g') for e in g["error"])
+            + f" at dx = {' / '.join(fmt(d, 'g') for d in g['dx'])} m "
+            f"(fitted order {fmt(g['fitted_order'].iloc[0], '.2f')})"
+            for t, g in main.groupby("t"))
+        cheap = c.get("cheapest")
+        reach = ""
+        if cheap is not None and not cheap.empty:
+            one = cheap[np.isclose(cheap["target"], 0.01)]
+            reach = "; cheapest run reaching 1 %: " + ", ".join(
+                f"t = {fmt(r['t'], 'g')} s " + (f"dx = {fmt(r['dx'], 'g')} m ({fmt(r['wall_s'])} s)"
+                                                if np.isfinite(r["dx"]) else "none")
+                for _, r in one.iterrows())
+        sc = c.get("self_c")
+        self_c = ""
+        if sc is not None and not sc.empty:
+            self_c = (f"; C against the finest run (Du > 0): [table]"
+                      f"({write_table(sc, out_dir, base + '_self_convergence', log)})")
+        lines.append(f"- {case} (exact: {c['exact']}): {orders}{reach}; "
+                     f"[all quantities, observed and fitted orders]({link}){self_c}")
+    return lines + [""]
+
+
+def summary_markdown(profile_name, description, stamp, total_s, run_s, case_heads,
+                     sweep_heads, sens_lines, cal_lines, failed, out_dir, log) -> str:
+    md = [f"# Reports, profile `{profile_name}`", "", description, "",
+          f"Built {stamp}; total build time {total_s:.1f} s (runs {run_s:.1f} s). Every record: "
+          "[metrics.csv](metrics.csv); every run: [runs.csv](runs.csv); pages: "
+          "[index.html](index.html).", "", "## Cases", ""]
+    for h in case_heads:
+        md += case_lines(h)
+    md += ["## Sweeps", ""]
+    if not sweep_heads:
+        md += ["(none)", ""]
+    for s in sweep_heads:
+        md += sweep_lines(s, out_dir, log)
+    md += sens_lines
+    md += cal_lines
+    md += ["## Failed runs", ""]
+    if failed.empty:
+        md += ["None.", ""]
+    else:
+        for _, r in failed.iterrows():
+            sweep = f"(sweep {r['sweep']})" if r["sweep"] else ""
+            md.append(f"- {r['scenario']} / {r['case']} {sweep} {r['key']}: {r['error']}")
+        md.append("")
+    return "\n".join(md)
