@@ -10,43 +10,11 @@ import math
 import numpy as np
 from numba import njit
 
-_A2D = 15.0 / (7.0 * math.pi)
+_A2D = 15.0 / (7.0 * math.pi)      # a_d h^2 in 2D (``geometry.kernel_norm``)
 
 #: fast-math flags for the pair loops: reassociation and contraction, but not 'nnan'/'ninf',
 #: so a NaN still propagates the IEEE way and the step checks catch it where it started.
 FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
-
-
-@njit(cache=True, nogil=True, inline="always")
-def norm(h, dim):
-    """Normalisation a_d of the cubic spline in ``dim`` dimensions."""
-    if dim == 1:
-        return 1.0 / h
-    return _A2D / (h * h)
-
-
-@njit(cache=True, nogil=True, inline="always")
-def w(r, h, dim):
-    """Kernel value W(r, h)."""
-    q = r / h
-    if q >= 2.0:
-        return 0.0
-    if q < 1.0:
-        return norm(h, dim) * (2.0 / 3.0 - q * q + 0.5 * q * q * q)
-    t = 2.0 - q
-    return norm(h, dim) * t * t * t / 6.0
-
-
-@njit(cache=True, nogil=True, inline="always")
-def dwdr(r, h, dim):
-    """Radial derivative dW/dr (<= 0)."""
-    q = r / h
-    if q >= 2.0:
-        return 0.0
-    if q < 1.0:
-        return norm(h, dim) / h * (-2.0 * q + 1.5 * q * q)
-    t = 2.0 - q
-    return -norm(h, dim) / h * 0.5 * t * t
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -71,14 +39,18 @@ def dw_shape(q):
 
 
 def lattice_sum(h_factor, dim=1):
-    """S = sum_k dx W(k dx, h) over an infinite lattice with h = h_factor dx (1D).
+    """S = sum_k dx^d W(k dx, h) over an infinite square lattice with h = h_factor dx.
 
-    The cubic spline is a partition of unity on a lattice only for h/dx = 1 or 2: at the
-    paper's 1.3, S = 1.00347, so the summation density of uniform water reads 0.35 % deep.
-    ``density.summation_density`` divides by S (the density of the initial lattice is then
-    exact while the mass stays rho0 dx).
+    The cubic spline is a partition of unity on a lattice only for h/dx = 1 or 2 (1D): at
+    the paper's 1.3, S = 1.00347 on a line, so the summation density of uniform water reads
+    0.35 % deep. ``density.summation_density`` divides by S (the density of the initial
+    lattice is then exact while the mass stays rho0 dx^d).
     """
-    if dim != 1:
-        raise NotImplementedError("lattice_sum is 1D for now")
+    if dim not in (1, 2):
+        raise ValueError(f"lattice_sum: dim must be 1 or 2, got {dim}")
     k = np.arange(-int(2 * h_factor) - 2, int(2 * h_factor) + 3)
-    return float(sum(w_shape(abs(kk) / h_factor) for kk in k) / h_factor)
+    if dim == 1:
+        return float(sum(w_shape(abs(kk) / h_factor) for kk in k) / h_factor)
+    kx, ky = np.meshgrid(k, k)
+    q = np.hypot(kx, ky).ravel() / h_factor
+    return float(sum(w_shape(qq) for qq in q) * _A2D / h_factor ** 2)
