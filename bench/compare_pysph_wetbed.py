@@ -15,7 +15,7 @@ import numpy as np
 
 from pipeline.exact import stoker
 from pipeline.scenario import load_scene
-from pipeline.simulation import run_scene
+from pipeline.runner import run_scene
 
 
 def main():

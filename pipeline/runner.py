@@ -1,9 +1,33 @@
-"""Run one scene end to end: solve, write its files, return their paths and summary.
+"""Run one scene end to end: attach the output writers to a Simulation, run it, write
+``run.json``. Used by the command line and by every worker of a sweep.
 
-Used by the command line and by every worker of a sweep.
+The simulation knows no output format; this module chooses the writers: files streamed
+to ``OUT/<key>/`` (``run_to_files``) or records in memory (``run_scene``).
 """
-from .output.run_files import read_summary, run_dir, write_result
-from .simulation import SimulationError, run_scene
+from .output.memory import MemoryWriter, RunResult, scene_grid
+from .output.run_files import read_summary, run_attrs, run_dir, write_summary
+from .output.streaming import GridWriter, ParticleWriter
+from .simulation import Simulation, SimulationError
+
+
+def run_scene(scene, progress=None):
+    """Run a validated scene and return its records in memory (a ``RunResult``)."""
+    sim = Simulation(scene, progress=progress)
+    mem = MemoryWriter(sim.output_schedule, scene_grid(scene),
+                       dict(scene.output.interpolation))
+    sim.output_writers["memory"] = mem
+    sim.run()
+    return RunResult(sim, mem)
+
+
+def file_writers(sim, out_dir):
+    """The particle and grid writers of a run into ``OUT/<key>/`` on the output times."""
+    scene = sim.scene
+    d = run_dir(out_dir, scene)
+    attrs = run_attrs(scene)
+    return {"particles": ParticleWriter(d / "particles.nc", sim.output_schedule, attrs),
+            "grid": GridWriter(d / "grid.nc", sim.output_schedule, scene_grid(scene),
+                               dict(scene.output.interpolation), attrs)}
 
 
 def run_to_files(scene, out_dir, progress=None, skip_existing=True):
@@ -12,7 +36,7 @@ def run_to_files(scene, out_dir, progress=None, skip_existing=True):
     Returns a dict: ``skipped`` (bool) and the paths ``particles``, ``grid``, ``summary``.
 
     An existing completed run is not redone (``skip_existing``). A run that goes unstable
-    writes what it had recorded (``*.partial.nc``), records the error in ``run.json`` and
+    keeps what it had written (``*.partial.nc``), records the error in ``run.json`` and
     re-raises the SimulationError.
     """
     if skip_existing:
@@ -21,11 +45,17 @@ def run_to_files(scene, out_dir, progress=None, skip_existing=True):
             d = run_dir(out_dir, scene)
             return {"skipped": True, "summary": d / "run.json",
                     **{k: d / v for k, v in done.get("files", {}).items()}}
+    sim = Simulation(scene, progress=progress)
+    writers = file_writers(sim, out_dir)
+    sim.output_writers.update(writers)
     try:
-        result = run_scene(scene, progress=progress)
+        sim.run()
     except SimulationError as err:
-        if err.partial is not None:
-            write_result(err.partial, out_dir, error=str(err))
+        write_summary(sim, out_dir, {k: w.written for k, w in writers.items()}, error=str(err))
         raise
-    paths = write_result(result, out_dir)
-    return {"skipped": False, **paths}
+    except KeyboardInterrupt:
+        write_summary(sim, out_dir, {k: w.written for k, w in writers.items()},
+                      error="interrupted")
+        raise
+    files = {k: w.written for k, w in writers.items()}
+    return {"skipped": False, "summary": write_summary(sim, out_dir, files), **files}

@@ -4,7 +4,7 @@ import pytest
 
 from pipeline.exact import goutal_maurel, goutal_maurel_jump, pulsed_tracer, travel_time
 from pipeline.scenario import load_scene
-from pipeline.simulation import run_scene
+from pipeline.runner import run_scene
 
 CASE4 = "scenarios/case4_bump.toml"
 

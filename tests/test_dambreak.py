@@ -5,7 +5,9 @@ import pytest
 from pipeline.exact import ritter, ritter_front, stoker, stoker_contact, stoker_state
 from pipeline.scenario import load_scene
 from pipeline.output.grid import interpolate_1d
-from pipeline.simulation import Simulation, run_scene
+from pipeline.output.memory import scene_grid
+from pipeline.runner import run_scene
+from pipeline.simulation import Simulation
 
 CASE5 = "scenarios/case5_dambreak.toml"
 
@@ -61,9 +63,10 @@ def test_ritter_mass_conserved():
     assert r.diagnostics["water_volume"][-1] == pytest.approx(20.0, rel=1e-12)
     p = sim.model.p
     na = p.n + p.ng
-    g = interpolate_1d(r.grid_x, p.x[:na], p.m[:na], p.rho[:na], p.h[:na], 1000.0,
+    xg = scene_grid(scene)
+    g = interpolate_1d(xg, p.x[:na], p.m[:na], p.rho[:na], p.h[:na], 1000.0,
                        {"u": p.v[:na]}, {"h": "summation"})
-    assert np.trapezoid(np.nan_to_num(g["h"]), r.grid_x) == pytest.approx(20.0, rel=1e-6)
+    assert np.trapezoid(np.nan_to_num(g["h"]), xg) == pytest.approx(20.0, rel=1e-6)
 
 
 @pytest.fixture(scope="module")

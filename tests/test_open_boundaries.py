@@ -4,7 +4,7 @@ import pytest
 
 from pipeline.exact import tophat, unit_step
 from pipeline.scenario import ScenarioError, load_scene
-from pipeline.simulation import run_scene
+from pipeline.runner import run_scene
 
 CASE1 = "scenarios/case1_tophat.toml"
 CASE2 = "scenarios/case2_unit_step.toml"

@@ -9,7 +9,8 @@ import pipeline.simulation.model as model_mod
 from pipeline.runner import run_to_files
 from pipeline.scenario import load_scene
 from pipeline.scenario.model import Scene
-from pipeline.simulation import Simulation, SimulationError, run_scene
+from pipeline.runner import run_scene
+from pipeline.simulation import Simulation, SimulationError
 from pipeline.sph.line.bottom import BedLine, bed_at_particles
 from pipeline.sph.state import allocate_state
 

@@ -7,7 +7,7 @@ import pipeline.simulation.model as model_mod
 from pipeline.output.checks import cf_findings
 from pipeline.runner import run_to_files
 from pipeline.scenario import load_scene
-from pipeline.simulation import run_scene
+from pipeline.runner import run_scene
 
 CASE5 = "scenarios/case5_dambreak.toml"
 GUARDED = ("bed_at_particles", "add_bed_slope", "kick_with_friction", "diffusion_rate",

@@ -63,7 +63,7 @@ def forward_solver(scene_path, case, Du, times, stations, extra_overrides=()):
     ``extra_overrides``: more ``KEY=VALUE`` strings, e.g. ``("numerics.dx=100.0",)``.
     """
     from ..scenario import load_scene
-    from ..simulation import run_scene
+    from ..runner import run_scene
 
     times = np.asarray(times, float)
     stations = np.asarray(stations, float)

@@ -176,7 +176,7 @@ def get(name: str) -> ExactSolution:
         return REGISTRY[name]
     except KeyError:
         raise ValueError(f"unknown exact solution {name!r}; registered: "
-                         f"{', '.join(REGISTRY)}") from None
+                         f"{', '.join(sorted(REGISTRY))}") from None
 
 
 def infer(scene) -> Optional[str]:

@@ -77,3 +77,12 @@ def interpolate_1d(xg, x, m, rho, h, rho_w, fields, methods=None):
                 val = sum_vwf[k] / sum_vw
             out[name] = np.where(dry, np.nan, val)
     return out
+
+
+def grid_record(sim, xg, methods=None):
+    """The fields of a running simulation on the grid ``xg``: depth ``h``, ``u``, ``b``,
+    ``eta = h + b`` and every tracer (from ``sim.grid_sources()``)."""
+    x, m, rho, h, fields = sim.grid_sources()
+    grid = interpolate_1d(xg, x, m, rho, h, sim.model.rho_w, fields, methods)
+    grid["eta"] = grid["h"] + grid["b"]
+    return grid

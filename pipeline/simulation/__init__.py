@@ -1,7 +1,10 @@
-"""Step loop, time step, boundaries and diagnostics of an SPH shallow-water run."""
+"""Step loop, time step, boundaries, callbacks on schedules and diagnostics of an SPH
+shallow-water run (no output formats: writers are attached by ``pipeline.runner``)."""
 from .errors import SimulationError
 from .model import Model, build_model
-from .run import RunResult, Simulation, run_scene
+from .run import Callback, Simulation
+from .schedules import IterationInterval, SpecifiedTimes, TimeInterval
 from .warmup import compile_kernels
 
-__all__ = ["compile_kernels", "Model", "RunResult", "Simulation", "SimulationError", "build_model", "run_scene"]
+__all__ = ["Callback", "compile_kernels", "IterationInterval", "Model", "Simulation",
+           "SimulationError", "SpecifiedTimes", "TimeInterval", "build_model"]

@@ -13,7 +13,7 @@ class SimulationError(RuntimeError):
         self.step = step
         self.time = time
         self.particle = particle
-        self.partial = partial  # the RunResult of what was recorded before the failure
+        self.partial = partial  # the Simulation that failed (its writers keep what they wrote)
 
     def __reduce__(self):
         # picklable across processes (dask workers); the partial result stays behind

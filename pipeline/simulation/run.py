@@ -9,56 +9,35 @@
 import math
 import sys
 import time as _time
-from dataclasses import dataclass, field
 
 import numba
 import numpy as np
 
-from ..output.grid import grid_axis, interpolate_1d
 from .checks import CAUSES, first_bad_concentration, first_bad_particle
+from .diagnostics import Diagnostics
 from .errors import SimulationError
 from .model import build_model
-
+from .schedules import SpecifiedTimes
 
 SERIAL_BELOW = 4000  # particles; below this a run uses one numba thread
 
 
-@dataclass
-class RunResult:
-    """What a run produced: particle and grid records at the output times, diagnostics."""
+class Callback:
+    """``func(sim)`` called whenever ``schedule`` fires."""
 
-    scene: object
-    terms: list
-    times: list = field(default_factory=list)
-    ids: np.ndarray = None
-    particles: dict = field(default_factory=dict)   # name -> list of arrays (one per time)
-    grid_x: np.ndarray = None
-    grid: dict = field(default_factory=dict)        # name -> list of arrays (one per time)
-    record_ids: list = field(default_factory=list)  # fluid particle ids at each output time
-    diagnostics: dict = field(default_factory=dict)
-    status: str = "running"
+    def __init__(self, func, schedule):
+        self.func = func
+        self.schedule = schedule
 
-    @property
-    def all_ids(self):
-        """Every particle id seen at an output time, sorted."""
-        return np.unique(np.concatenate(self.record_ids)) if self.record_ids else np.zeros(0, int)
-
-    def particle_array(self, name):
-        """(n_ids, n_times) array of a particle field over ``all_ids``; NaN where a particle
-        was not in the domain at that time (open boundaries)."""
-        ids = self.all_ids
-        out = np.full((ids.size, len(self.particles[name])), np.nan)
-        for j, (rid, val) in enumerate(zip(self.record_ids, self.particles[name])):
-            out[np.searchsorted(ids, rid), j] = val
-        return out
-
-    def grid_array(self, name):
-        """(n_times, n_x) array of a grid field."""
-        return np.stack(self.grid[name], axis=0)
+    def __call__(self, sim):
+        self.func(sim)
 
 
 class Simulation:
-    """A scene's model, stepped to its end time, recording at its output times."""
+    """A scene's model stepped to its end time. ``callbacks`` and ``output_writers``
+    (dicts of objects with a ``schedule`` and ``__call__(sim)``; writers also have
+    ``close(sim)``) act when their schedules fire; the diagnostics are a callback on the
+    scene's output times. The loop itself knows no output format."""
 
     def __init__(self, scene, progress=None):
         self.scene = scene
@@ -66,34 +45,41 @@ class Simulation:
         self.cfl = float(scene.numerics.cfl)
         self.dt_initial = scene.numerics.dt_initial
         self.max_steps = int(scene.numerics.max_steps)
-        t_end = float(scene.t_end)
-        self.schedule = sorted({0.0, *[float(t) for t in scene.output.times if t <= t_end], t_end})
-        x_min, x_max = (float(v) for v in scene.domain.x)
-        self.grid_x = grid_axis(x_min, x_max, float(scene.grid_dx))
+        self.t_end = float(scene.t_end)
+        self.output_schedule = SpecifiedTimes(scene.output_times)
         self.progress = sys.stderr.isatty() if progress is None else progress
         self.step = 0
         self.time = 0.0
-        self.result = RunResult(scene=scene, terms=list(self.model.terms),
-                                grid_x=self.grid_x)
-        self._mass0 = None
+        self.terms = list(self.model.terms)
+        self.status = "running"
+        self.times = []                 # the output times passed so far
+        self.diagnostics = {}
+        self.callbacks = {"diagnostics": Callback(Diagnostics(), self.output_schedule)}
+        self.output_writers = {}
 
-    # ---- records ---------------------------------------------------------------
-    def _record(self):
+    # ---- what the writers read -------------------------------------------------------
+    def particle_record(self):
+        """(ids, fields) of the fluid particles now (buffers are boundary state): ``x``,
+        ``u``, depth ``h``, ``b``, ``eta``, smoothing length ``sml``, ``mass`` and every
+        tracer."""
         m = self.model
         p = m.p
-        n, ng = p.n, p.ng
-        res = self.result
-        res.times.append(self.time)
-        f = p.kind[:n] == 0                       # fluid only: buffers are boundary state
+        n = p.n
+        f = p.kind[:n] == 0
         depth = p.rho[:n][f] / m.rho_w
         rec = {"x": p.x[:n][f], "u": p.v[:n][f], "h": depth, "b": p.b[:n][f],
                "eta": depth + p.b[:n][f], "sml": p.h[:n][f], "mass": p.m[:n][f]}
         for k, name in enumerate(m.tracer_names):
             rec[name] = p.conc[k, :n][f]
-        for k, val in rec.items():
-            res.particles.setdefault(k, []).append(val)
-        res.record_ids.append(p.ids[:n][f].copy())
-        # Grid: fluid and buffer particles, and ghosts with their mirrored values.
+        return p.ids[:n][f], rec
+
+    def grid_sources(self):
+        """What a grid interpolation sums over: every active particle and the wall ghosts
+        with their mirrored values, as (x, m, rho, h, fields) with fields ``u``, ``b`` and
+        the tracers."""
+        m = self.model
+        p = m.p
+        n, ng = p.n, p.ng
         active = np.nonzero(p.kind[:n] >= 0)[0]
         sel = np.concatenate([active, np.arange(n, n + ng)])
         src = np.concatenate([active, p.src[n:n + ng]])
@@ -101,28 +87,38 @@ class Simulation:
         fields = {"u": p.v[src] * sign, "b": p.b[src]}
         for k, name in enumerate(m.tracer_names):
             fields[name] = p.conc[k][src]
-        grid = interpolate_1d(self.grid_x, p.x[sel], p.m[sel], p.rho[sel], p.h[sel], m.rho_w, fields,
-                              dict(self.scene.output.interpolation))
-        grid["eta"] = grid["h"] + grid["b"]
-        for k, val in grid.items():
-            res.grid.setdefault(k, []).append(val)
-        d = res.diagnostics
-        mass = m.solute_mass()
-        if self._mass0 is None:
-            self._mass0 = mass.copy()
-        d.setdefault("solute_mass", []).append(mass.tolist())
-        d.setdefault("water_volume", []).append(m.water_volume())
-        d.setdefault("c_min", []).append([float(p.conc[k, :n][f].min()) for k in range(len(m.tracer_names))])
-        d.setdefault("c_max", []).append([float(p.conc[k, :n][f].max()) for k in range(len(m.tracer_names))])
-        d.setdefault("h_capped", []).append(int(p.capped[:n][f].sum()))
-        d.setdefault("n_fluid", []).append(int(f.sum()))
-        if m.open:
-            bal = m.open.balance()
-            d.setdefault("boundary_balance", []).append(bal)
-            # mass(t) - mass(0) - inflow + outflow - diffusive exchange: round-off when kept
-            net = sum(np.array(b["solute_in"]) - np.array(b["solute_out"]) for b in bal.values())
-            resid = mass - self._mass0 - net - m.open.diffusive_exchange
-            d.setdefault("solute_balance_residual", []).append(resid.tolist())
+        return p.x[sel], p.m[sel], p.rho[sel], p.h[sel], fields
+
+    # ---- callbacks -------------------------------------------------------------------
+    def _acting(self):
+        return [*self.callbacks.values(), *self.output_writers.values()]
+
+    def _call(self, c):
+        at = (self.step, self.time)
+        if getattr(c, "_fired_at", None) != at:      # once per state, whatever fired it
+            c._fired_at = at
+            c(self)
+
+    def _fire(self, start=False, end=False):
+        if self.output_schedule.fires(self) or start or end:
+            if not self.times or self.times[-1] != self.time:
+                self.times.append(self.time)
+        for c in self._acting():
+            s = c.schedule
+            if (start and s.at_start) or (end and s.at_end) or (not start and s.fires(self)):
+                self._call(c)
+
+    def _fire_steps(self):
+        """After a step: the schedules that count steps."""
+        for c in self._acting():
+            if getattr(c.schedule, "per_step", False) and c.schedule.fires(self):
+                self._call(c)
+
+    def _stops(self):
+        stops = {self.t_end}
+        for c in self._acting():
+            stops.update(t for t in c.schedule.stops(self.t_end))
+        return sorted(stops)
 
     # ---- the loop ----------------------------------------------------------------
     def _check(self):
@@ -130,12 +126,12 @@ class Simulation:
         p = m.p
         i, code = first_bad_particle(p.n, p.kind, p.x, p.v, p.rho)
         if i >= 0:
-            raise SimulationError(CAUSES[code], self.step, self.time, int(p.ids[i]), self.result)
+            raise SimulationError(CAUSES[code], self.step, self.time, int(p.ids[i]), self)
         for k, name in enumerate(m.tracer_names):
             j = first_bad_concentration(p.n, p.kind, p.conc[k])
             if j >= 0:
                 raise SimulationError(f"non-finite concentration {name}", self.step, self.time,
-                                      int(p.ids[j]), self.result)
+                                      int(p.ids[j]), self)
 
     def advance(self, dt):
         """One kick-drift-kick step of length ``dt``."""
@@ -188,64 +184,73 @@ class Simulation:
         numba.set_num_threads(1 if self.model.p.n < SERIAL_BELOW else numba.config.NUMBA_NUM_THREADS)
 
     def run(self):
-        """Step to the end time; return the RunResult (status 'completed')."""
+        """Step to the end time, firing callbacks and writers on their schedules; returns
+        the Simulation (status 'completed'). Writers are closed whatever happens: with
+        status 'failed' (a SimulationError) or 'interrupted' their files keep what they
+        had written."""
         threads = numba.get_num_threads()
         try:
-            return self._run()
+            self._run()
+            self.status = "completed"
+            return self
+        except SimulationError:
+            self.status = "failed"
+            raise
+        except BaseException:
+            self.status = "interrupted"
+            raise
         finally:
             numba.set_num_threads(threads)
+            self._finish()
+            for w in self.output_writers.values():
+                w.close(self)
 
     def _run(self):
         m = self.model
-        wall0 = _time.perf_counter()
+        self.wall0 = _time.perf_counter()
         relax_time = float(getattr(self.scene.numerics, "relax_time", 0.0) or 0.0)
         if relax_time > 0.0:
-            self.result.diagnostics["relax_steps"] = self.relax(relax_time)
-            self.result.terms.append("initial_relaxation")
+            self.diagnostics["relax_steps"] = self.relax(relax_time)
+            self.terms.append("initial_relaxation")
         m.update()
         self._check()
-        self._record()
+        self._fire(start=True)
         dt = m.stable_dt(self.cfl)
         if self.dt_initial:
             dt = min(dt, float(self.dt_initial))
+        stops = self._stops()
         bar = None
         if self.progress:
             from tqdm import tqdm
-            bar = tqdm(total=self.schedule[-1], unit="s", desc=f"{self.scene.name}",
+            bar = tqdm(total=stops[-1], unit="s", desc=f"{self.scene.name}",
                        bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s [{elapsed}<{remaining}]")
         try:
-            for t_out in self.schedule[1:]:
-                while t_out - self.time > 1e-12 * max(1.0, t_out):
-                    remaining = t_out - self.time
+            for t_stop in stops:
+                while t_stop - self.time > 1e-12 * max(1.0, t_stop):
+                    remaining = t_stop - self.time
                     step_dt = remaining if remaining <= dt else (0.5 * remaining if remaining < 2 * dt else dt)
                     self.advance(step_dt)
                     self._check()
+                    self._fire_steps()
                     if self.step >= self.max_steps:
                         raise SimulationError(f"max_steps = {self.max_steps} reached", self.step,
-                                              self.time, None, self.result)
+                                              self.time, None, self)
                     dt = m.stable_dt(self.cfl)
                     if not math.isfinite(dt) or dt <= 0.0:
                         raise SimulationError(f"time step collapsed to {dt}", self.step, self.time,
-                                              None, self.result)
+                                              None, self)
                     if bar is not None:
                         bar.update(step_dt)
-                self.time = t_out
-                self._record()
-        except SimulationError:
-            self.result.status = "failed"
-            self._finish(wall0)
-            raise
+                self.time = t_stop
+                self._fire(end=t_stop == stops[-1])
         finally:
             if bar is not None:
                 bar.close()
-        self.result.status = "completed"
-        self._finish(wall0)
-        return self.result
 
-    def _finish(self, wall0):
-        d = self.result.diagnostics
+    def _finish(self):
+        d = self.diagnostics
         d["steps"] = self.step
-        d["wall_s"] = _time.perf_counter() - wall0
+        d["wall_s"] = _time.perf_counter() - getattr(self, "wall0", _time.perf_counter())
         d["n_particles"] = self.model.n_fluid()
         d["particle_steps_per_s"] = self.step * self.model.p.n / max(d["wall_s"], 1e-12)
         if self.model.open:
@@ -254,8 +259,3 @@ class Simulation:
         d["rkl2_max_stages"] = int(self.model.rkl2_stage_count)
         d["wall_reflections"] = int(self.model.wall_reflections)
         d["t_final"] = self.time
-
-
-def run_scene(scene, progress=None):
-    """Run a validated scene and return its RunResult."""
-    return Simulation(scene, progress=progress).run()
