@@ -20,6 +20,7 @@ the one-shot writers in ``pipeline.output.writer``.
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import pathlib
 
@@ -31,6 +32,21 @@ from .writer import FILL_VALUE, _field_attrs, global_attrs, netcdf_attr_value
 
 _COMPRESSION = {"zlib": True, "complevel": 4}
 _ROW_CHUNK = 4096
+#: Chunk cache of each streamed variable. netCDF-C's default (64 MiB per variable) holds on
+#: to every chunk written: with ten variables a long run's writer grew by hundreds of MiB.
+#: A record is written once and never read back, so the cache need hold only one.
+_CHUNK_CACHE = (1 << 20, 16, 1.0)
+
+
+@contextlib.contextmanager
+def _small_chunk_cache():
+    """Variables created inside get ``_CHUNK_CACHE``; the process default is restored."""
+    before = netCDF4.get_chunk_cache()
+    netCDF4.set_chunk_cache(*_CHUNK_CACHE)
+    try:
+        yield
+    finally:
+        netCDF4.set_chunk_cache(*before)
 
 
 def partial_name(path):
@@ -140,7 +156,8 @@ class ParticleWriter(_StreamingFile):
     def __call__(self, sim):
         ids, rec = sim.particle_record()
         if self.ds is None:
-            self._open(list(rec))
+            with _small_chunk_cache():
+                self._open(list(rec))
         k = len(self.ds.dimensions["time"])
         self.ds["time"][k] = sim.time
         if ids.size:
@@ -179,7 +196,8 @@ class GridWriter(_StreamingFile):
     def __call__(self, sim):
         grid = grid_record(sim, self.x, self.methods)
         if self.ds is None:
-            self._open(list(grid))
+            with _small_chunk_cache():
+                self._open(list(grid))
         k = len(self.ds.dimensions["time"])
         self.ds["time"][k] = sim.time
         for name, val in grid.items():
