@@ -282,3 +282,40 @@ def test_combine_runs(tmp_path, scenario, client):
     assert set(ds2.data_vars) >= {"h", "u"}
     assert ds2.sizes["numerics.dx"] == 2 and ds2.sizes["x"] == 81
     assert np.isfinite(ds2["h"].sel(x=0.25).isel(time=0).values).all()
+
+
+# --------------------------------------------------------------------------- compile once
+
+def test_workers_load_the_compiled_kernels_and_never_recompile(tmp_path):
+    """As run_sweep does: the parent compiles every kernel into numba's cache, then a fresh
+    worker process loads them all (no signature compiled there) and its first real run
+    compiles nothing either."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    from pipeline.runner import run_to_files
+    from pipeline.scenario import load_scene
+    from pipeline.warmup import compile_kernels, kernel_cache_stats
+
+    compile_kernels()
+    cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                           env={"NUMBA_NUM_THREADS": "1"}, dashboard_address=":0",
+                           silence_logs=logging.ERROR)
+    c = Client(cluster)
+    try:
+        fresh = next(iter(c.run(kernel_cache_stats).values()))
+        assert all(v == (0, 0) for v in fresh.values())
+        wall = next(iter(c.run(compile_kernels).values()))
+        warm = next(iter(c.run(kernel_cache_stats).values()))
+        assert {k: v for k, v in warm.items() if v[1]} == {}
+        assert sum(h for h, _ in warm.values()) >= 25
+        scene = load_scene("scenarios/case5_dambreak.toml", "wet_bed_du100",
+                           ["numerics.dx=20.0", "output.times=[20.0]"])
+        c.submit(run_to_files, scene, str(tmp_path), False, pure=False).result()
+        after = next(iter(c.run(kernel_cache_stats).values()))
+        assert {k: v for k, v in after.items() if v[1]} == {}
+        print(f"first run in a fresh worker (every kernel from the cache): {wall:.2f} s")
+    finally:
+        c.close()
+        cluster.close()

@@ -28,7 +28,7 @@ def calibration_results(scenarios_dir="scenarios"):
                                st["case"], extra_overrides=tuple(st.get("overrides", ())))
     from distributed import Client, LocalCluster
 
-    from ..simulation.warmup import compile_kernels
+    from ..warmup import compile_kernels
 
     compile_kernels()            # workers load the kernels from numba's cache
     # the coarse scan fans out through dask (one solver run per task); the bounded

@@ -212,7 +212,7 @@ def _shared_client(n: int):
 
     from distributed import Client, LocalCluster
 
-    from pipeline.simulation.warmup import compile_kernels
+    from pipeline.warmup import compile_kernels
 
     compile_kernels()
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,

@@ -4,7 +4,6 @@ from .errors import SimulationError
 from .model import Model, build_model
 from .run import Callback, Simulation
 from .schedules import IterationInterval, SpecifiedTimes, TimeInterval
-from .warmup import compile_kernels
 
-__all__ = ["Callback", "compile_kernels", "IterationInterval", "Model", "Simulation",
+__all__ = ["Callback", "IterationInterval", "Model", "Simulation",
            "SimulationError", "SpecifiedTimes", "TimeInterval", "build_model"]

@@ -390,7 +390,7 @@ def run_sweep(scenario_path, sweep=None, *, cases=None, overrides=None, out_dir=
 
     if todo:
         out.mkdir(parents=True, exist_ok=True)
-        from pipeline.simulation.warmup import compile_kernels
+        from pipeline.warmup import compile_kernels
 
         compile_kernels()  # workers then load the kernels from numba's cache
         with _client(scheduler, n_workers, threads, len(todo)) as (client, local):
@@ -424,7 +424,7 @@ def _fan_out(client, todo: dict, out: Path, threads: int, show: bool, plan: _Pla
 
     from distributed import as_completed
 
-    from pipeline.simulation.warmup import compile_kernels
+    from pipeline.warmup import compile_kernels
 
     # Load the kernels from numba's cache in every worker before any run starts, so a
     # run's wall time is its own and not the first call's loading (0.6-3 s).

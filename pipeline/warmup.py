@@ -1,0 +1,55 @@
+"""Compile every numba kernel once (before a sweep fans out, so workers load the cache),
+and tell which kernels a process compiled or loaded (``kernel_cache_stats``)."""
+import importlib
+import pkgutil
+import time
+
+
+def compile_kernels():
+    """Run tiny scenes that exercise every kernel: bed, friction, explicit and RKL2 tracer
+    diffusion, walls, open sections. Returns the wall time (s)."""
+    from .runner import run_scene
+    from .scenario.model import Scene
+
+    t0 = time.perf_counter()
+    walls = {
+        "name": "warmup",
+        "domain": {"x": [0.0, 4.0], "left": "wall", "right": "wall"},
+        "bed": {"elevation": "0.1*exp(-(x-2)**2)", "manning_n": 0.02},
+        "water": [{"x": [0.0, 2.0], "surface": 1.0}],
+        "tracer": {"C": {"Du": 0.01, "initial": [{"x": [0.0, 1.0], "value": 1.0}]}},
+        "numerics": {"dx": 0.25, "relax_time": 0.05},
+        "output": {"times": [0.1], "grid_dx": 0.1},
+    }
+    channel = {
+        "name": "warmup_open",
+        "domain": {"x": [0.0, 10.0], "left": "inflow", "right": "outflow"},
+        "water": [{"x": [0.0, 10.0], "depth": 1.0, "velocity": 0.5}],
+        "boundary": {"left": {"velocity": 0.5, "tracer": {"C": 1.0}}, "right": {"depth": 1.0}},
+        "tracer": {"C": {"Du": 0.01, "initial": [{"x": [0.0, 5.0], "value": 1.0}]}},
+        "numerics": {"dx": 0.5, "diffusion": "rkl2"},
+        "output": {"times": [0.5], "grid_dx": 0.5},
+    }
+    for spec in (walls, channel):
+        run_scene(Scene.model_validate(spec), progress=False)   # grid interpolation too
+    return time.perf_counter() - t0
+
+
+def kernel_cache_stats():
+    """{kernel: (signatures loaded from numba's cache, signatures compiled)} for every
+    jitted function of ``pipeline.sph`` and ``pipeline.simulation`` in this process."""
+    import numba.core.registry
+
+    import pipeline.simulation
+    import pipeline.sph
+
+    out = {}
+    for pkg in (pipeline.sph, pipeline.simulation):
+        for info in pkgutil.walk_packages(pkg.__path__, pkg.__name__ + "."):
+            mod = importlib.import_module(info.name)
+            for name, obj in vars(mod).items():
+                if isinstance(obj, numba.core.registry.CPUDispatcher) and obj.__module__ == mod.__name__:
+                    s = obj.stats
+                    out[f"{mod.__name__}.{name}"] = (sum(s.cache_hits.values()),
+                                                     sum(s.cache_misses.values()))
+    return out
