@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..scenario import evaluate
-from .initial import initial_tracer, initial_water
 from ..sph.bed import add_bed_slope
 from ..sph.density import summation_density
 from ..sph.integrate import drift, kick, kick_scalar, kick_with_friction, stable_dt
@@ -24,9 +23,10 @@ from ..sph.line.bottom import bed_at_particles, bed_line
 from ..sph.line.walls import make_ghosts, reflect_through_walls, sync_ghost_field, sync_ghosts
 from ..sph.momentum import gather_pair_fields, internal_acceleration, pair_coefficients
 from ..sph.neighbours import build_cells, cell_max_h, gather_sorted, make_cells, resize_cells
-from ..sph.state import (FLUID, INACTIVE, SCRATCH, STATE, allocate_scratch, allocate_state,
-                         resize, take)
+from ..sph.state import FLUID, INACTIVE
 from ..sph.transport import diffusion_rate, rkl2_coefficients, rkl2_stage, rkl2_stages
+from .initial import initial_tracer, initial_water
+from .particles import Particles
 
 TERM_DENSITY = "density_summation_variable_h"
 TERM_PRESSURE = "pressure_variational"
@@ -37,36 +37,6 @@ TERM_ADVECTION = "tracer_advection"
 TERM_DIFFUSION = "tracer_diffusion"
 TERM_WALLS = "wall_mirror_particles"
 TERM_OPEN = "open_boundaries_riemann"
-
-
-class Particles:
-    """The particles of a run: the declared state (``sph.state.STATE``) and the scratch
-    arrays of a step (``sph.state.SCRATCH``), each field readable as an attribute
-    (``p.x``, ``p.rho``, ...). Active particles are ``0..n-1`` (kinds in ``sph.state``);
-    wall ghosts follow in ``n..n+ng-1``."""
-
-    def __init__(self, n, capacity, ndim, ntracer):
-        self.n = n
-        self.ng = 0
-        self._bind(allocate_state(capacity, ndim, ntracer), allocate_scratch(capacity, ndim, ntracer))
-
-    def _bind(self, state, scratch):
-        self.state = state
-        self.scratch = scratch
-        self.__dict__.update(state._asdict())
-        self.__dict__.update(scratch._asdict())
-
-    @property
-    def capacity(self):
-        return self.state.x.shape[0]
-
-    def resize(self, capacity):
-        self._bind(resize(self.state, capacity, STATE), resize(self.scratch, capacity, SCRATCH))
-
-    def take(self, keep):
-        take(self.state, STATE, keep)
-        take(self.scratch, SCRATCH, keep)
-        self.n = keep.size
 
 
 @dataclass

@@ -167,7 +167,6 @@ class OpenBoundaries:
 
     def initial_buffers(self, model):
         """Buffer particles at the initial state of the water next to each section."""
-        p = model.p
         for s in self.sections:
             x_in = s.x_s + s.n_in * 0.5 * s.dx
             depth, vel, wet = initial_water(self.scene, np.array([x_in]))
