@@ -162,11 +162,11 @@ def test_unstable_run_stops_with_clear_message_and_keeps_partial_files(tmp_path,
     real_drift = model_mod.drift
     state = {"calls": 0}
 
-    def drift_then_nan(n, p, dt, drho):
-        real_drift(n, p, dt, drho)
+    def drift_then_nan(n, x, v, dt, rho, drho):
+        real_drift(n, x, v, dt, rho, drho)
         state["calls"] += 1
         if state["calls"] == 12:
-            p.v[3] = np.nan
+            v[3] = np.nan
 
     monkeypatch.setattr(model_mod, "drift", drift_then_nan)
     with pytest.raises(SimulationError) as err:

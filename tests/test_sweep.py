@@ -309,7 +309,10 @@ def test_workers_load_the_compiled_kernels_and_never_recompile(tmp_path):
         wall = next(iter(c.run(compile_kernels).values()))
         warm = next(iter(c.run(kernel_cache_stats).values()))
         assert {k: v for k, v in warm.items() if v[1]} == {}
-        assert sum(h for h, _ in warm.values()) >= 25
+        loaded = {k.rsplit(".", 1)[1] for k, v in warm.items() if v[0]}
+        assert loaded >= {"pair_pass", "bed_at_particles", "diffusion_rate", "kick",
+                          "kick_with_friction", "drift", "stable_dt", "mirror_walls",
+                          "scatter_sums", "find_crossings", "rkl2_stage", "first_bad_particle"}
         scene = load_scene("scenarios/case5_dambreak.toml", "wet_bed_du100",
                            ["numerics.dx=20.0", "output.times=[20.0]"])
         c.submit(run_to_files, scene, str(tmp_path), False, pure=False).result()

@@ -16,13 +16,13 @@ import numpy as np
 
 from ..scenario import evaluate
 from ..sph.bed import add_bed_slope
-from ..sph.density import summation_density
 from ..sph.integrate import drift, kick, kick_scalar, kick_with_friction, stable_dt
 from ..sph.kernels import lattice_sum
 from ..sph.line.bottom import bed_at_particles, bed_line
-from ..sph.line.walls import make_ghosts, reflect_through_walls, sync_ghost_field, sync_ghosts
-from ..sph.momentum import gather_pair_fields, internal_acceleration, pair_coefficients
-from ..sph.neighbours import build_cells, cell_max_h, gather_sorted, make_cells, resize_cells
+from ..sph.ghosts import sync_ghost_field
+from ..sph.line.walls import mirror_walls
+from ..sph.neighbours import make_cells, resize_cells
+from ..sph.rates import pair_pass
 from ..sph.state import FLUID, INACTIVE
 from ..sph.transport import diffusion_rate, rkl2_coefficients, rkl2_stage, rkl2_stages
 from .initial import initial_tracer, initial_water
@@ -180,26 +180,15 @@ class Model:
         if self.wall_x.size:
             self.ensure_room(0)
             st, sc = p.state, p.scratch
-            self.wall_reflections += reflect_through_walls(n, st, self.wall_x, self.wall_normal)
-            ng = make_ghosts(n, st, sc, self.wall_x, self.wall_normal)
+            reflected, ng = mirror_walls(n, st, sc, self.wall_x, self.wall_normal)
             if ng < 0:
                 raise RuntimeError("ghost particle storage exhausted")
+            self.wall_reflections += reflected
             p.ng = ng
-        n_all = n + p.ng
-        cells = self.cells
-        build_cells(st.x, n_all, cells)
-        gather_sorted(n_all, cells.order, st.x, sc.xs)
-        gather_sorted(n_all, cells.order, st.m, sc.ms)
-        it = summation_density(n, st, sc, cells, self.newton_tol, self.newton_max_iter,
-                               self.lattice_sum)
+        it, h_max = pair_pass(n, p.ng, st, sc, self.cells, self.g, self.rho_w, self.eta_visc,
+                              self.use_viscosity, self.newton_tol, self.newton_max_iter,
+                              self.lattice_sum)
         self.newton_iterations = max(self.newton_iterations, it)
-        sync_ghosts(n, p.ng, st, sc)
-        cell_max_h(n_all, st.h, cells)
-        h_max = self.h_max
-        pair_coefficients(n_all, st, sc, self.g, self.rho_w)
-        gather_pair_fields(n_all, cells.order, st, sc)
-        internal_acceleration(n, st, sc, cells, self.g, self.rho_w, self.eta_visc,
-                              self.use_viscosity, h_max)
         if self.use_bed:
             bed_at_particles(n, st, self.bottom)
             add_bed_slope(n, st, sc.acc, self.g)
@@ -251,9 +240,9 @@ class Model:
         p = self.p
         n = p.n
         if self.use_friction:
-            kick_with_friction(n, p.state, p.acc, 0.5 * dt, self.g, self.rho_w)
+            kick_with_friction(n, p.kind, p.v, p.acc, 0.5 * dt, self.g, p.nman, p.rho, self.rho_w)
         else:
-            kick(n, p.state, p.acc, 0.5 * dt)
+            kick(n, p.kind, p.v, p.acc, 0.5 * dt)
         if self.diffusion_scheme == "explicit":
             for k in range(len(self.tracer_names)):
                 if self.tracer_du[k] > 0.0:
@@ -265,13 +254,13 @@ class Model:
 
     def drift(self, dt):
         """x += dt v."""
-        drift(self.p.n, self.p.state, dt, self.p.drho)
+        drift(self.p.n, self.p.x, self.p.v, dt, self.p.rho, self.p.drho)
 
     def stable_dt(self, cfl):
         """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du]."""
         p = self.p
         du = self.du_max if self.diffusion_scheme == "explicit" else 0.0
-        return stable_dt(p.n, p.state, self.g, self.rho_w, cfl, du)
+        return stable_dt(p.n, p.kind, p.h, p.rho, p.v, self.g, self.rho_w, cfl, du)
 
 
 def _is_constant(values):

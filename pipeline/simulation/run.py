@@ -108,10 +108,10 @@ class Simulation:
             if (start and s.at_start) or (end and s.at_end) or (not start and s.fires(self)):
                 self._call(c)
 
-    def _fire_steps(self):
-        """After a step: the schedules that count steps."""
-        for c in self._acting():
-            if getattr(c.schedule, "per_step", False) and c.schedule.fires(self):
+    def _fire_steps(self, per_step):
+        """After a step: the callbacks whose schedules count steps."""
+        for c in per_step:
+            if c.schedule.fires(self):
                 self._call(c)
 
     def _stops(self):
@@ -219,6 +219,7 @@ class Simulation:
         if self.dt_initial:
             dt = min(dt, float(self.dt_initial))
         stops = self._stops()
+        per_step = [c for c in self._acting() if getattr(c.schedule, "per_step", False)]
         bar = None
         if self.progress:
             from tqdm import tqdm
@@ -231,7 +232,8 @@ class Simulation:
                     step_dt = remaining if remaining <= dt else (0.5 * remaining if remaining < 2 * dt else dt)
                     self.advance(step_dt)
                     self._check()
-                    self._fire_steps()
+                    if per_step:
+                        self._fire_steps(per_step)
                     if self.step >= self.max_steps:
                         raise SimulationError(f"max_steps = {self.max_steps} reached", self.step,
                                               self.time, None, self)

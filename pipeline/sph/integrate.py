@@ -6,6 +6,10 @@ integrated semi-implicitly in each half kick (MODEL.md section 3).
 
 The explicit form blows up as d -> 0; the implicit denominator is >= 1, so friction can
 only slow a particle down, never reverse it, however thin the water.
+
+These kernels run once or twice a step on a few arrays each and take them as arrays (a
+named tuple costs a few microseconds more to dispatch than its arrays, which shows in the
+step time of small scenes); the pair terms take the state bundles.
 """
 from numba import njit, prange
 
@@ -13,12 +17,8 @@ from .geometry import add_to, point, quotient, speed, store
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def kick_with_friction(n, p, acc, half_dt, g, rho_w):
+def kick_with_friction(n, kind, v, acc, half_dt, g, nman, rho, rho_w):
     """Half kick ``v += half_dt * acc`` with implicit Manning friction, in place (fluid only)."""
-    kind = p.kind
-    v = p.v
-    nman = p.nman
-    rho = p.rho
     for i in prange(n):
         if kind[i] != 0:
             continue
@@ -29,11 +29,9 @@ def kick_with_friction(n, p, acc, half_dt, g, rho_w):
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def kick(n, p, acc, half_dt):
+def kick(n, kind, v, acc, half_dt):
     """Half kick ``v += half_dt * acc`` (no friction), in place (fluid only; buffers move
     with their boundary's state)."""
-    kind = p.kind
-    v = p.v
     for i in prange(n):
         if kind[i] != 0:
             continue
@@ -41,12 +39,9 @@ def kick(n, p, acc, half_dt):
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def drift(n, p, dt, drho):
+def drift(n, x, v, dt, rho, drho):
     """Drift x += dt v (the particles' own motion: advection of everything they carry), and
     predict rho += dt D rho/Dt as the starting guess of the next density solve."""
-    x = p.x
-    v = p.v
-    rho = p.rho
     for i in prange(n):
         add_to(x, i, dt, point(v, i))
         r = rho[i] + dt * drho[i]
@@ -64,16 +59,16 @@ def kick_scalar(n, c, dcdt, half_dt):
 
 
 @njit(cache=True, nogil=True)
-def stable_dt(n, p, g, rho_w, cfl, du_max):
+def stable_dt(n, kind, h, rho, v, g, rho_w, cfl, du_max):
     """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du] over the
     fluid and buffer particles."""
     dt = 1e300
     for i in range(n):
-        if p.kind[i] < 0:
+        if kind[i] < 0:
             continue
-        c = (g * p.rho[i] / rho_w) ** 0.5
-        hi = p.h[i]
-        d = cfl * hi / (c + speed(p.v, i))
+        c = (g * rho[i] / rho_w) ** 0.5
+        hi = h[i]
+        d = cfl * hi / (c + speed(v, i))
         if d < dt:
             dt = d
         if du_max > 0.0:

@@ -11,7 +11,8 @@ nearest point is out of reach of both the particle's h and the cell's largest h
 Bundles (named tuples, which numba passes and caches as one argument):
 
 ``CellGrid(lo, cw, shape)``
-    lower corner (array of d_m floats), cell width, cells per axis (array of d_m ints).
+    lower corner (tuple of d_m floats), cell width, cells per axis (tuple of d_m ints);
+    tuples, not arrays, so the pair loops keep them in registers.
 ``Cells(grid, cell_of, start, count, order, hmax)``
     the grid and the list: each particle's cell, each cell's first slot and count in
     ``order`` (particle indices in cell order) and its largest smoothing length.
@@ -29,8 +30,8 @@ Cells = namedtuple("Cells", "grid cell_of start count order hmax")
 
 def make_cells(lo, cw, shape, capacity):
     """A ``Cells`` bundle for ``capacity`` particles on the grid (lo, cw, shape)."""
-    lo = np.asarray(lo, float).reshape(-1)
-    shape = np.asarray(shape, np.int64).reshape(-1)
+    lo = tuple(float(v) for v in np.ravel(lo))
+    shape = tuple(int(v) for v in np.ravel(shape))
     ncell = int(np.prod(shape))
     grid = CellGrid(lo, float(cw), shape)
     return Cells(grid, np.zeros(capacity, np.int64), np.zeros(ncell, np.int64),

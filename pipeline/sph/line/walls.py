@@ -39,23 +39,6 @@ def make_ghosts(n, p, sc, wall_x, wall_normal):
 
 
 @njit(cache=True, nogil=True)
-def sync_ghosts(n, ng, p, sc):
-    """Copy density, smoothing length and beta from the mirrored particles to the ghosts."""
-    for g in range(n, n + ng):
-        i = sc.src[g]
-        p.rho[g] = p.rho[i]
-        p.h[g] = p.h[i]
-        p.beta[g] = p.beta[i]
-
-
-@njit(cache=True, nogil=True)
-def sync_ghost_field(n, ng, src, f):
-    """Copy a scalar field (a concentration) to the ghosts."""
-    for g in range(n, n + ng):
-        f[g] = f[src[g]]
-
-
-@njit(cache=True, nogil=True)
 def reflect_through_walls(n, p, wall_x, wall_normal):
     """Safety net: a fluid particle that crossed a wall is reflected back; returns how many."""
     count = 0
@@ -68,3 +51,10 @@ def reflect_through_walls(n, p, wall_x, wall_normal):
                 p.v[i] = -p.v[i]
                 count += 1
     return count
+
+
+@njit(cache=True, nogil=True)
+def mirror_walls(n, p, sc, wall_x, wall_normal):
+    """Reflect particles that crossed a wall, then make the ghosts: (reflected, ghosts)."""
+    reflected = reflect_through_walls(n, p, wall_x, wall_normal)
+    return reflected, make_ghosts(n, p, sc, wall_x, wall_normal)

@@ -1,0 +1,31 @@
+"""The pair pass of a step, in one compiled call: neighbour list, density, smoothing length
+and beta, ghost states, and the internal acceleration (the terms' own modules hold the
+physics; this only sequences them so that a step pays one dispatch, not ten)."""
+from numba import njit
+
+from .density import summation_density
+from .ghosts import sync_ghosts
+from .momentum import gather_pair_fields, internal_acceleration, pair_coefficients
+from .neighbours import build_cells, cell_max_h, gather_sorted
+
+
+@njit(cache=True, nogil=True)
+def pair_pass(n, ng, p, sc, cells, g, rho_w, eta, viscosity, tol, max_iter, lattice_sum):
+    """Density (Newton-Raphson, ``density``) then pressure and viscosity (``momentum``) of
+    particles ``0..n-1`` with ``ng`` wall ghosts after them. Returns (the largest number
+    of Newton iterations, the largest smoothing length)."""
+    n_all = n + ng
+    build_cells(p.x, n_all, cells)
+    gather_sorted(n_all, cells.order, p.x, sc.xs)
+    gather_sorted(n_all, cells.order, p.m, sc.ms)
+    it = summation_density(n, p, sc, cells, tol, max_iter, lattice_sum)
+    sync_ghosts(n, ng, p, sc)
+    cell_max_h(n_all, p.h, cells)
+    h_max = 0.0
+    for i in range(n_all):
+        if p.h[i] > h_max:
+            h_max = p.h[i]
+    pair_coefficients(n_all, p, sc, g, rho_w)
+    gather_pair_fields(n_all, cells.order, p, sc)
+    internal_acceleration(n, p, sc, cells, g, rho_w, eta, viscosity, h_max)
+    return it, h_max
