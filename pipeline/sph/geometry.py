@@ -6,7 +6,7 @@ float, a vector a float), ``x`` of shape ``(n, 2)`` a plane (a point and a vecto
 pairs ``(x, y)``). Everything that is a vector in the physics (separation, velocity,
 acceleration, bed gradient) is one of these values, so a term reads as its formula:
 
-    d = separation(xi, point(xs, j));  r2 = norm2(d);  a = axpy(a, -m_j f / r, d)
+    d = separation(pi, point(xs, j));  r = distance(d);  a = axpy(a, -m_j f, unit(d, r))
 
 ``d_m`` (the dimension) enters the smoothing-length law h = h0 (rho0 / rho)^(1/d_m), the
 grad-h factor beta and the kernel normalisation; ``dim`` gives it as a compile-time
@@ -16,7 +16,9 @@ is a range of rows (one on a line), each a range of consecutive cells, whose par
 consecutive in cell order (``row_range``, ``row_cells``, ``cell_gap``).
 
 The plain-Python functions below are stubs that numba replaces; calling them outside a
-jitted function raises.
+jitted function raises. numba's on-disk cache of a kernel is keyed to the kernel's own file:
+after editing a helper here, delete ``pipeline/sph/__pycache__`` (a clean checkout, as in
+CI, has none).
 """
 import math
 
@@ -33,11 +35,11 @@ def _stub(name):
     return stub
 
 
-_NAMES = ("dim point zero separation norm2 distance dot axpy quotient unit store add_to speed "
-          "kernel_norm gradient_norm smoothing_length reflect_normal cell_index row_range "
-          "row_cells cell_gap").split()
-(dim, point, zero, separation, norm2, distance, dot, axpy, quotient, unit, store, add_to, speed,
- kernel_norm, gradient_norm, smoothing_length, reflect_normal, cell_index, row_range, row_cells,
+_NAMES = ("dim point zero separation distance dot axpy quotient unit store add_to speed "
+          "kernel_norm gradient_norm smoothing_length cell_index row_range row_cells "
+          "cell_gap").split()
+(dim, point, zero, separation, distance, dot, axpy, quotient, unit, store, add_to, speed,
+ kernel_norm, gradient_norm, smoothing_length, cell_index, row_range, row_cells,
  cell_gap) = (_stub(n) for n in _NAMES)
 
 
@@ -86,14 +88,6 @@ def _separation(a, b):
     if _is_pair(a):
         return lambda a, b: (a[0] - b[0], a[1] - b[1])
     return lambda a, b: a - b
-
-
-@overload(norm2, inline="always")
-def _norm2(d):
-    """|d|^2."""
-    if _is_pair(d):
-        return lambda d: d[0] * d[0] + d[1] * d[1]
-    return lambda d: d * d
 
 
 @overload(distance, inline="always")
@@ -202,18 +196,6 @@ def _smoothing_length(x, h0, rho0, rho):
         return lambda x, h0, rho0, rho: h0 * rho0 / rho
     if _plane(x):
         return lambda x, h0, rho0, rho: h0 * math.sqrt(rho0 / rho)
-
-
-@overload(reflect_normal, inline="always")
-def _reflect_normal(v, i, nrm):
-    """v_i with its component along the unit normal ``nrm`` reversed (a mirror image)."""
-    if _plane(v):
-        def impl(v, i, nrm):
-            vn = v[i, 0] * nrm[0] + v[i, 1] * nrm[1]
-            return (v[i, 0] - 2.0 * vn * nrm[0], v[i, 1] - 2.0 * vn * nrm[1])
-        return impl
-    if _line(v):
-        return lambda v, i, nrm: -v[i]
 
 
 # ------------------------------------------------------------------ the cell grid
