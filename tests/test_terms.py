@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+import pipeline.simulation.diffusion as diffusion_mod
 import pipeline.simulation.model as model_mod
 from pipeline.output.checks import cf_findings
 from pipeline.runner import run_to_files
@@ -24,7 +25,10 @@ def _forbid(monkeypatch, names):
         return boom
 
     for name in names:
-        monkeypatch.setattr(model_mod, name, make(name))
+        where = [mod for mod in (model_mod, diffusion_mod) if hasattr(mod, name)]
+        assert where, f"kernel {name} is called from neither module: the guard would miss it"
+        for mod in where:
+            monkeypatch.setattr(mod, name, make(name))
     return calls
 
 

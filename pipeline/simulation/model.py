@@ -16,15 +16,14 @@ import numpy as np
 
 from ..scenario import evaluate
 from ..sph.bed import add_bed_slope
-from ..sph.integrate import drift, kick, kick_scalar, kick_with_friction, stable_dt
+from ..sph.integrate import drift, kick, kick_with_friction, stable_dt
 from ..sph.kernels import lattice_sum
 from ..sph.line.bottom import bed_at_particles, bed_line
-from ..sph.ghosts import sync_ghost_field
 from ..sph.line.walls import mirror_walls
 from ..sph.neighbours import make_cells, resize_cells
 from ..sph.rates import pair_pass
 from ..sph.state import FLUID, INACTIVE
-from ..sph.transport import diffusion_rate, rkl2_coefficients, rkl2_stage, rkl2_stages
+from .diffusion import Diffusion
 from .initial import initial_tracer, initial_water
 from .particles import Particles
 
@@ -61,10 +60,8 @@ class Model:
     cells: object
     newton_tol: float
     newton_max_iter: int = 50
-    diffusion_scheme: str = "explicit"
+    diffusion: object = None
     lattice_sum: float = 1.0
-    work: dict = field(default_factory=dict)
-    rkl2_stage_count: int = 0
     terms: list = field(default_factory=list)
     open: object = None
     next_id: int = 0
@@ -89,10 +86,6 @@ class Model:
         return float(self.p.m[:n][self.fluid()].sum() / self.rho_w)
 
     @property
-    def du_max(self):
-        return float(self.tracer_du.max()) if self.tracer_du.size else 0.0
-
-    @property
     def h_max(self):
         return float(self.p.h[: self.p.n + self.p.ng].max())
 
@@ -104,7 +97,7 @@ class Model:
     def _grow(self, new_cap):
         self.p.resize(new_cap)
         self.cells = resize_cells(self.cells, new_cap)
-        self.work = {k: np.zeros(new_cap) for k in self.work}
+        self.diffusion.grow(new_cap)
 
     def ensure_room(self, k=1):
         """Room for k more active particles plus the ghosts of the walls."""
@@ -192,48 +185,7 @@ class Model:
         if self.use_bed:
             bed_at_particles(n, st, self.bottom)
             add_bed_slope(n, st, sc.acc, self.g)
-        if self.diffusion_scheme == "explicit":
-            for k in range(len(self.tracer_names)):
-                if self.tracer_du[k] > 0.0:
-                    self._diffusion_rate(k, st.conc[k], sc.dcdt[k], h_max)
-
-    def _diffusion_rate(self, k, conc, out, h_max):
-        p = self.p
-        sync_ghost_field(p.n, p.ng, p.src, conc)
-        diffusion_rate(p.n, p.state, self.cells, conc, self.tracer_du[k], h_max, out)
-
-    def diffuse_rkl2(self, dt):
-        """Advance every diffusing tracer over ``dt`` at the current positions by RKL2
-        super-time-stepping (stable for dt up to (s^2 + s - 2)/4 explicit steps)."""
-        p = self.p
-        n = p.n
-        h_max = self.h_max
-        h_min = float(p.h[:n].min())
-        for k in range(len(self.tracer_names)):
-            du = self.tracer_du[k]
-            if du <= 0.0:
-                continue
-            s = rkl2_stages(dt, 0.125 * h_min * h_min / du)
-            self.rkl2_stage_count = max(self.rkl2_stage_count, s)
-            w = self.work
-            y0 = w["y0"]
-            y0[:] = p.conc[k]
-            ly0 = w["ly0"]
-            self._diffusion_rate(k, y0, ly0, h_max)
-            y2, y1, yn, ly1 = w["y2"], w["y1"], w["yn"], w["ly1"]
-            mass0 = float(np.dot(p.m[:n] * (p.kind[:n] == 0), y0[:n]))
-            y2[:] = y0
-            coef = rkl2_coefficients(s)
-            rkl2_stage(n, y1, y0, y0, y0, ly0, ly0, 0.0, 0.0, coef[0][2], 0.0, dt)
-            for j in range(2, s + 1):
-                mu, nu, mu_t, gamma_t = coef[j - 1]
-                self._diffusion_rate(k, y1, ly1, h_max)
-                rkl2_stage(n, yn, y1, y2, y0, ly1, ly0, mu, nu, mu_t, gamma_t, dt)
-                y2, y1, yn = y1, yn, y2
-            p.conc[k, :n] = y1[:n]
-            if self.open:
-                self.open.diffusive_exchange[k] += (
-                    float(np.dot(p.m[:n] * (p.kind[:n] == 0), y1[:n])) - mass0) / self.rho_w
+        self.diffusion.rates(self, h_max)
 
     def half_kick(self, dt):
         """v += dt/2 a (with implicit friction where the scene has any); C += dt/2 DC/Dt."""
@@ -243,14 +195,7 @@ class Model:
             kick_with_friction(n, p.kind, p.v, p.acc, 0.5 * dt, self.g, p.nman, p.rho, self.rho_w)
         else:
             kick(n, p.kind, p.v, p.acc, 0.5 * dt)
-        if self.diffusion_scheme == "explicit":
-            for k in range(len(self.tracer_names)):
-                if self.tracer_du[k] > 0.0:
-                    kick_scalar(n, p.conc[k], p.dcdt[k], 0.5 * dt)
-                    if self.open:
-                        # pairs inside the fluid cancel: what is left crossed a section
-                        self.open.diffusive_exchange[k] += (
-                            0.5 * dt * float(np.dot(p.m[:n], p.dcdt[k, :n])) / self.rho_w)
+        self.diffusion.kick(self, dt)
 
     def drift(self, dt):
         """x += dt v."""
@@ -259,7 +204,7 @@ class Model:
     def stable_dt(self, cfl):
         """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du]."""
         p = self.p
-        du = self.du_max if self.diffusion_scheme == "explicit" else 0.0
+        du = self.diffusion.step_du()
         return stable_dt(p.n, p.kind, p.h, p.rho, p.v, self.g, self.rho_w, cfl, du)
 
 
@@ -357,9 +302,8 @@ def build_model(scene):
         tracer_du=du, use_viscosity=bool(num.artificial_viscosity), use_bed=use_bed,
         use_friction=use_friction, friction_n_const=n_const if n_const is not None else np.nan,
         bottom=bottom, wall_x=wall_x, wall_normal=wall_normal, cells=cells,
-        newton_tol=float(num.newton_tol), terms=terms, diffusion_scheme=num.diffusion,
+        newton_tol=float(num.newton_tol), terms=terms, diffusion=Diffusion(num.diffusion, du, cap),
         lattice_sum=lattice_sum(float(num.h_factor)),
-        work={k: np.zeros(cap) for k in ("y0", "y1", "y2", "yn", "ly0", "ly1")},
     )
     model.next_id = n
     from .openbc import OpenBoundaries

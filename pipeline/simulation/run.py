@@ -143,8 +143,7 @@ class Simulation:
             m.open.update(m, self.time + dt)
         m.update()
         m.half_kick(dt)
-        if m.diffusion_scheme == "rkl2":
-            m.diffuse_rkl2(dt)
+        m.diffusion.after_step(m, dt)
         self.time += dt
         self.step += 1
 
@@ -258,6 +257,6 @@ class Simulation:
         if self.model.open:
             d["boundary_warnings"] = [w for s in self.model.open.sections for w in s.warnings.values()]
         d["newton_max_iterations"] = int(self.model.newton_iterations)
-        d["rkl2_max_stages"] = int(self.model.rkl2_stage_count)
+        d["rkl2_max_stages"] = int(self.model.diffusion.max_stages)
         d["wall_reflections"] = int(self.model.wall_reflections)
         d["t_final"] = self.time
