@@ -55,10 +55,10 @@ def _normalise(v: Any) -> Any:
 
 
 def _check(issues: list, loc: tuple, spec: Any, a: float, b: float,
-           minimum: Optional[float] = None, what: str = "value") -> None:
+           minimum: Optional[float] = None, what: str = "value", y: Any = None) -> None:
     if spec is not None:
         issues.extend((loc + sub, v, msg)
-                      for sub, v, msg in SeriesX.of(spec).problems_over(a, b, minimum, what))
+                      for sub, v, msg in SeriesX.of(spec).problems_over(a, b, minimum, what, y))
 
 
 def _canon(spec: Any) -> Any:
@@ -103,25 +103,49 @@ class Scene(_Model):
         if self.output.grid_dx is not None and self.output.grid_dx >= length:
             issues.append((("output", "grid_dx"), self.output.grid_dx,
                            f"must be smaller than the domain length {length!r} m"))
-        _check(issues, ("bed", "elevation"), self.bed.elevation, a, b, what="bed elevation")
+        _check(issues, ("bed", "elevation"), self.bed.elevation, a, b, what="bed elevation",
+               y=self.domain.y)
         _check(issues, ("bed", "manning_n"), self.bed.manning_n, a, b, minimum=0.0,
-               what="Manning n")
+               what="Manning n", y=self.domain.y)
+        dy = self.domain.y
+
+        def region_y(loc, r):
+            """The region's y range (the domain's when left out), or None after an issue."""
+            if r.y is None:
+                return dy
+            if dy is None:
+                issues.append((loc + ("y",), list(r.y), "a 1D scene (no domain.y) has no y "
+                               "ranges: give domain.y = [y_min, y_max] for a 2D box"))
+                return None
+            if not inside(r.y, dy):
+                issues.append((loc + ("y",), list(r.y),
+                               f"region must lie inside domain.y = [{dy[0]!r}, {dy[1]!r}]"))
+                return None
+            return r.y
+
         for i, w in enumerate(self.water):
             loc = ("water", i)
             if not inside(w.x, d):
                 issues.append((loc + ("x",), list(w.x), f"region must lie inside {dom}"))
                 continue
-            _check(issues, loc + ("depth",), w.depth, *w.x, minimum=0.0, what="depth")
-            _check(issues, loc + ("surface",), w.surface, *w.x, what="surface level")
-            _check(issues, loc + ("velocity",), w.velocity, *w.x, what="velocity")
+            ry = region_y(loc, w)
+            if dy is not None and ry is None:
+                continue
+            _check(issues, loc + ("depth",), w.depth, *w.x, minimum=0.0, what="depth", y=ry)
+            _check(issues, loc + ("surface",), w.surface, *w.x, what="surface level", y=ry)
+            _check(issues, loc + ("velocity",), w.velocity, *w.x, what="velocity", y=ry)
+            _check(issues, loc + ("velocity_y",), w.velocity_y, *w.x, what="velocity", y=ry)
         for name, tr in self.tracer.items():
             for i, r in enumerate(tr.initial):
                 loc = ("tracer", name, "initial", i)
                 if not inside(r.x, d):
                     issues.append((loc + ("x",), list(r.x), f"region must lie inside {dom}"))
                     continue
+                ry = region_y(loc, r)
+                if dy is not None and ry is None:
+                    continue
                 _check(issues, loc + ("value",), r.value, *r.x, minimum=0.0,
-                       what="concentration")
+                       what="concentration", y=ry)
         for side in ("left", "right"):
             issues.extend(self._boundary_issues(side))
         if issues:
@@ -171,7 +195,8 @@ class Scene(_Model):
     # ---- resolved values -------------------------------------------------------------
     @property
     def ndim(self) -> int:
-        return 1
+        """1 for a channel, 2 for a box (``domain.y`` given)."""
+        return self.domain.ndim
 
     @property
     def t_end(self) -> float:
@@ -225,11 +250,20 @@ class Scene(_Model):
         for k in ("elevation", "manning_n"):
             p["bed"][k] = _canon(getattr(self.bed, k))
         for w, region in zip(p["water"], self.water):
-            for k in ("depth", "surface", "velocity"):
+            for k in ("depth", "surface", "velocity", "velocity_y"):
                 w[k] = _canon(getattr(region, k))
         for tr, tracer in zip(p["tracer"].values(), self.tracer.values()):
             for r, region in zip(tr["initial"], tracer.initial):
                 r["value"] = _canon(region.value)
+        if self.ndim == 1:
+            # the keys of 2D scenes only: a 1D scene's parameters (and run key) stay as
+            # they were before the plane existed
+            for k in ("y", "south", "north"):
+                p["domain"].pop(k, None)
+            for region in [*p["water"], *(r for tr in p["tracer"].values() for r in tr["initial"])]:
+                region.pop("y", None)
+                if region.get("velocity_y") == 0.0:
+                    region.pop("velocity_y")
         return _normalise(p)
 
     def canonical_json(self) -> str:

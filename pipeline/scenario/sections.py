@@ -133,9 +133,20 @@ class Boundaries(_Model):
 # --------------------------------------------------------------------------- sections
 
 class Domain(_Model):
+    """The channel [x_min, x_max] (1D) or the box [x_min, x_max] x [y_min, y_max] (2D, when
+    ``y`` is given). ``left``/``right`` are the sides at x_min/x_max (wall or open
+    section), ``south``/``north`` the sides at y_min/y_max of a 2D box (walls)."""
+
     x: XRange
+    y: Optional[XRange] = None
     left: BoundaryKind = "wall"
     right: BoundaryKind = "wall"
+    south: Literal["wall"] = "wall"
+    north: Literal["wall"] = "wall"
+
+    @property
+    def ndim(self) -> int:
+        return 1 if self.y is None else 2
 
     @property
     def x_min(self) -> float:
@@ -157,10 +168,15 @@ class Bed(_Model):
 
 
 class WaterRegion(_Model):
+    """Water over ``x`` (and ``y`` in 2D; the whole width when left out): ``depth`` or
+    ``surface``, and the velocity (``velocity`` along x, ``velocity_y`` along y)."""
+
     x: XRange
+    y: Optional[XRange] = None
     depth: Optional[FieldSpec] = None
     surface: Optional[FieldSpec] = None
     velocity: FieldSpec = 0.0
+    velocity_y: FieldSpec = 0.0
 
     @model_validator(mode="after")
     def _one_of(self) -> "WaterRegion":
@@ -173,6 +189,7 @@ class WaterRegion(_Model):
 
 class TracerRegion(_Model):
     x: XRange
+    y: Optional[XRange] = None
     value: FieldSpec
 
 

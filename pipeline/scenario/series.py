@@ -257,29 +257,38 @@ class Series(RootModel):
         return scalar_formula(self.root, self.axis[0], self.variables)
 
     def problems_over(self, a: float, b: float, minimum: Optional[float] = None,
-                      what: str = "value") -> list[tuple[tuple, Any, str]]:
-        """Check the series over ``[a, b]`` where it is used: a table must cover it, the
-        values must be finite (and ``>= minimum``). Returns ``(loc, value, message)``
-        problems, ``loc`` relative to the series."""
+                      what: str = "value", y: Optional[tuple] = None) -> list[tuple[tuple, Any, str]]:
+        """Check the series over ``[a, b]`` (and ``y = (y0, y1)`` in 2D) where it is used: a
+        table must cover it, the values must be finite (and ``>= minimum``). Returns
+        ``(loc, value, message)`` problems, ``loc`` relative to the series."""
         v = self.axis[0]
         if self.kind == "table":
             p = self.root.points
             if p[0] > a or p[-1] < b:
                 return [((v,), list(p), f"table must cover [{a!r}, {b!r}] where it is used")]
         xs = np.linspace(a, b, SAMPLES)
+        where = f"[{a!r}, {b!r}]"
         try:
-            vals = self.at(xs)
+            if y is None:
+                vals = self.at(xs)
+                at = lambda i: f"{v} = {float(xs[i])!r}"  # noqa: E731
+            else:
+                gx, gy = np.meshgrid(np.linspace(a, b, 65), np.linspace(y[0], y[1], 65))
+                gx, gy = gx.ravel(), gy.ravel()
+                vals = self.at(gx, gy)
+                at = lambda i: f"(x, y) = ({float(gx[i])!r}, {float(gy[i])!r})"  # noqa: E731
+                where += f" x [{y[0]!r}, {y[1]!r}]"
         except FormulaError as exc:
             return [((), self.root, str(exc))]
         bad = ~np.isfinite(vals)
         if bad.any():
             i = int(np.argmax(bad))
-            return [((), self.root, f"{what} must be finite over [{a!r}, {b!r}]; "
-                                    f"got {float(vals[i])!r} at {v} = {float(xs[i])!r}")]
+            return [((), self.root, f"{what} must be finite over {where}; "
+                                    f"got {float(vals[i])!r} at {at(i)}")]
         if minimum is not None and (vals < minimum).any():
             i = int(np.argmin(vals))
-            return [((), self.root, f"{what} must be >= {minimum!r} over [{a!r}, {b!r}]; "
-                                    f"min {float(vals[i])!r} at {v} = {float(xs[i])!r}")]
+            return [((), self.root, f"{what} must be >= {minimum!r} over {where}; "
+                                    f"min {float(vals[i])!r} at {at(i)}")]
         return []
 
 
