@@ -4,7 +4,7 @@
 The simulation knows no output format; this module chooses the writers: files streamed
 to ``OUT/<key>/`` (``run_to_files``) or records in memory (``run_scene``).
 """
-from .output.memory import MemoryWriter, RunResult, scene_grid
+from .output.memory import MemoryWriter, RunResult, scene_grid, scene_grid_y
 from .output.run_files import read_summary, run_attrs, run_dir, write_summary
 from .output.streaming import GridWriter, ParticleWriter
 from .simulation import Simulation, SimulationError
@@ -14,7 +14,7 @@ def run_scene(scene, progress=None):
     """Run a validated scene and return its records in memory (a ``RunResult``)."""
     sim = Simulation(scene, progress=progress)
     mem = MemoryWriter(sim.output_schedule, scene_grid(scene),
-                       dict(scene.output.interpolation))
+                       dict(scene.output.interpolation), scene_grid_y(scene))
     sim.output_writers["memory"] = mem
     sim.run()
     return RunResult(sim, mem)
@@ -25,9 +25,12 @@ def file_writers(sim, out_dir):
     scene = sim.scene
     d = run_dir(out_dir, scene)
     attrs = run_attrs(scene)
-    return {"particles": ParticleWriter(d / "particles.nc", sim.output_schedule, attrs),
+    # a particle's mass is per metre of width on a line, a mass in a plane
+    fa = {"mass": {"units": "kg"}} if scene.ndim == 2 else None
+    return {"particles": ParticleWriter(d / "particles.nc", sim.output_schedule, attrs, fa),
             "grid": GridWriter(d / "grid.nc", sim.output_schedule, scene_grid(scene),
-                               dict(scene.output.interpolation), attrs)}
+                               dict(scene.output.interpolation), attrs,
+                               y=scene_grid_y(scene))}
 
 
 def run_to_files(scene, out_dir, progress=None, skip_existing=True):

@@ -21,6 +21,7 @@ Grid points that no particle's kernel reaches are dry: every field is NaN there.
 import numpy as np
 
 from ..sph.line.scatter import scatter_sums
+from ..sph.plane.scatter import scatter_sums as scatter_sums_2d
 
 DEFAULT_METHODS = {"h": "blend"}
 
@@ -29,6 +30,17 @@ def grid_axis(x_min, x_max, dxg):
     """Grid points x_min, x_min + dxg, ..., x_max (inclusive where it divides)."""
     n = int(np.floor((x_max - x_min) / dxg + 1e-9)) + 1
     return x_min + np.arange(n) * dxg
+
+
+def _depth(sum_vw, sum_mw, rho_w, meth):
+    """Depth on the grid by ``meth`` from the scatter sums (see the module docstring)."""
+    if meth == "summation":
+        return sum_mw / rho_w
+    if meth == "blend":
+        c = np.clip((sum_vw - 0.5) / 0.4, 0.0, 1.0)
+        om = c * c * (3.0 - 2.0 * c)
+        return sum_mw / rho_w / (om * sum_vw + (1.0 - om))
+    return sum_mw / sum_vw / rho_w
 
 
 def interpolate_1d(xg, x, m, rho, h, rho_w, fields, methods=None):
@@ -50,18 +62,7 @@ def interpolate_1d(xg, x, m, rho, h, rho_w, fields, methods=None):
                  float(xg[0]), dxg, ng, sum_vw, sum_mw, sum_vwf)
     dry = sum_vw <= 0.0
     with np.errstate(invalid="ignore", divide="ignore"):
-        out = {}
-        shepard_depth = sum_mw / sum_vw / rho_w
-        meth = methods.get("h")
-        if meth == "summation":
-            depth = sum_mw / rho_w
-        elif meth == "blend":
-            c = np.clip((sum_vw - 0.5) / 0.4, 0.0, 1.0)
-            om = c * c * (3.0 - 2.0 * c)
-            depth = sum_mw / rho_w / (om * sum_vw + (1.0 - om))
-        else:
-            depth = shepard_depth
-        out["h"] = np.where(dry, np.nan, depth)
+        out = {"h": np.where(dry, np.nan, _depth(sum_vw, sum_mw, rho_w, methods.get("h")))}
         order = None
         for k, name in enumerate(names):
             if name == "h":
@@ -79,10 +80,39 @@ def interpolate_1d(xg, x, m, rho, h, rho_w, fields, methods=None):
     return out
 
 
-def grid_record(sim, xg, methods=None):
-    """The fields of a running simulation on the grid ``xg``: depth ``h``, ``u``, ``b``,
-    ``eta = h + b`` and every tracer (from ``sim.grid_sources()``)."""
+def interpolate_2d(xg, yg, x, m, rho, h, rho_w, fields, methods=None):
+    """The same on the plane grid (``yg``, ``xg``): ``x`` is (n, 2); returns (ny, nx) arrays.
+    Methods as in 1D except ``"sharp"`` (1D only)."""
+    methods = {**DEFAULT_METHODS, **(methods or {})}
+    if "sharp" in methods.values():
+        raise ValueError("interpolation \"sharp\" is for 1D grids only")
+    names = list(fields)
+    stack = np.ascontiguousarray(np.array([np.asarray(fields[k], float) for k in names]).reshape(len(names), -1))
+    nx, ny = xg.size, yg.size
+    sum_vw = np.zeros((ny, nx))
+    sum_mw = np.zeros((ny, nx))
+    sum_vwf = np.zeros((len(names), ny, nx))
+    dxg = float(xg[1] - xg[0]) if nx > 1 else 1.0
+    scatter_sums_2d(x.shape[0], np.ascontiguousarray(x), np.ascontiguousarray(m),
+                    np.ascontiguousarray(rho), np.ascontiguousarray(h), stack, float(xg[0]),
+                    float(yg[0]), dxg, nx, ny, sum_vw, sum_mw, sum_vwf)
+    dry = sum_vw <= 0.0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = {"h": np.where(dry, np.nan, _depth(sum_vw, sum_mw, rho_w, methods.get("h")))}
+        for k, name in enumerate(names):
+            if name != "h":
+                out[name] = np.where(dry, np.nan, sum_vwf[k] / sum_vw)
+    return out
+
+
+def grid_record(sim, xg, methods=None, yg=None):
+    """The fields of a running simulation on the grid ``xg`` (and ``yg`` in 2D): depth
+    ``h``, ``u`` (and ``v``), ``b``, ``eta = h + b`` and every tracer (from
+    ``sim.grid_sources()``)."""
     x, m, rho, h, fields = sim.grid_sources()
-    grid = interpolate_1d(xg, x, m, rho, h, sim.model.rho_w, fields, methods)
+    if yg is None:
+        grid = interpolate_1d(xg, x, m, rho, h, sim.model.rho_w, fields, methods)
+    else:
+        grid = interpolate_2d(xg, yg, x, m, rho, h, sim.model.rho_w, fields, methods)
     grid["eta"] = grid["h"] + grid["b"]
     return grid

@@ -8,9 +8,10 @@ from .grid import grid_axis, grid_record
 class MemoryWriter:
     """Particle and grid records at the schedule's times, kept in lists."""
 
-    def __init__(self, schedule, grid_x, methods=None):
+    def __init__(self, schedule, grid_x, methods=None, grid_y=None):
         self.schedule = schedule
         self.grid_x = grid_x
+        self.grid_y = grid_y
         self.methods = methods
         self.times = []
         self.record_ids = []
@@ -23,7 +24,7 @@ class MemoryWriter:
         self.record_ids.append(np.array(ids, copy=True))
         for k, val in rec.items():
             self.particles.setdefault(k, []).append(np.array(val, copy=True))
-        for k, val in grid_record(sim, self.grid_x, self.methods).items():
+        for k, val in grid_record(sim, self.grid_x, self.methods, self.grid_y).items():
             self.grid.setdefault(k, []).append(val)
 
     def close(self, sim):
@@ -41,6 +42,7 @@ class RunResult:
         self.status = sim.status
         self.times = list(memory.times)
         self.grid_x = memory.grid_x
+        self.grid_y = memory.grid_y
         self.particles = memory.particles
         self.grid = memory.grid
         self.record_ids = memory.record_ids
@@ -60,11 +62,19 @@ class RunResult:
         return out
 
     def grid_array(self, name):
-        """(n_times, n_x) array of a grid field."""
+        """(n_times, n_x) array of a grid field ((n_times, n_y, n_x) in 2D)."""
         return np.stack(self.grid[name], axis=0)
 
 
 def scene_grid(scene):
-    """The output grid axis of a scene (x from domain.x at spacing ``grid_dx``)."""
+    """The output grid's x axis of a scene (domain.x at spacing ``grid_dx``)."""
     x_min, x_max = (float(v) for v in scene.domain.x)
     return grid_axis(x_min, x_max, float(scene.grid_dx))
+
+
+def scene_grid_y(scene):
+    """The output grid's y axis of a 2D scene (domain.y at spacing ``grid_dx``), else None."""
+    if scene.domain.y is None:
+        return None
+    y_min, y_max = (float(v) for v in scene.domain.y)
+    return grid_axis(y_min, y_max, float(scene.grid_dx))

@@ -13,7 +13,8 @@ of output times: a record is written and forgotten.
     time (their ids, increasing, in ``trajectory``), so particles that enter later through
     an open section add rows; NaN (the fill value) where a particle is absent.
 ``GridWriter``
-    Fields on the output grid, dims ``(time, x)``, time unlimited; dry points missing.
+    Fields on the output grid, dims ``(time, x)`` or ``(time, y, x)``, time unlimited; dry
+    points missing.
 
 Attributes come from ``pipeline.output.variables`` and ``writer.global_attrs``, as for
 the one-shot writers in ``pipeline.output.writer``.
@@ -179,27 +180,31 @@ class GridWriter(_StreamingFile):
     title = "SPH fields interpolated to a regular grid"
     writer = "pipeline.output.GridWriter"
 
-    def __init__(self, path, schedule, x, methods=None, attrs=None, field_attrs=None):
+    def __init__(self, path, schedule, x, methods=None, attrs=None, field_attrs=None, y=None):
         super().__init__(path, schedule, attrs, field_attrs)
         self.x = np.asarray(x, float)
+        self.y = None if y is None else np.asarray(y, float)
         self.methods = methods
 
     def _open(self, names):
-        ds = self._dataset(time=None, x=self.x.size)
-        xv = ds.createVariable("x", "f8", ("x",), fill_value=False)
-        xv.setncatts(_field_attrs("x", self.field_attrs))
-        xv[:] = self.x
+        axes = {"x": self.x} if self.y is None else {"y": self.y, "x": self.x}
+        ds = self._dataset(time=None, **{k: a.size for k, a in axes.items()})
+        for k, a in axes.items():
+            av = ds.createVariable(k, "f8", (k,), fill_value=False)
+            av.setncatts(_field_attrs(k, self.field_attrs))
+            av[:] = a
+        dims = ("time", *axes)
         for name in names:
-            self._var(ds, name, ("time", "x"), (1, self.x.size))
+            self._var(ds, name, dims, (1, *(a.size for a in axes.values())))
         self.ds = ds
 
     def __call__(self, sim):
-        grid = grid_record(sim, self.x, self.methods)
+        grid = grid_record(sim, self.x, self.methods, self.y)
         if self.ds is None:
             with _small_chunk_cache():
                 self._open(list(grid))
         k = len(self.ds.dimensions["time"])
         self.ds["time"][k] = sim.time
         for name, val in grid.items():
-            self.ds[name][k, :] = np.ma.masked_invalid(np.asarray(val, float))
+            self.ds[name][k, ...] = np.ma.masked_invalid(np.asarray(val, float))
         self.ds.sync()

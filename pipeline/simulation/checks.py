@@ -3,6 +3,8 @@ import math
 
 from numba import njit
 
+from ..sph.geometry import finite
+
 
 @njit(cache=True, nogil=True)
 def first_bad_particle(n, kind, x, v, rho):
@@ -11,7 +13,7 @@ def first_bad_particle(n, kind, x, v, rho):
     for i in range(n):
         if kind[i] < 0:
             continue
-        if not (math.isfinite(x[i]) and math.isfinite(v[i])):
+        if not (finite(x, i) and finite(v, i)):
             return i, 1
         if not math.isfinite(rho[i]):
             return i, 2
@@ -31,3 +33,4 @@ def first_bad_concentration(n, kind, c):
 
 CAUSES = {1: "non-finite position or velocity", 2: "non-finite density (depth)",
           3: "non-positive depth"}
+

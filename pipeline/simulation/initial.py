@@ -18,18 +18,31 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["bed_elevation", "manning_n", "initial_water", "initial_tracer"]
 
 
-def bed_elevation(scene: "Scene", x: Any) -> np.ndarray:
-    """Bed elevation b(x), m."""
-    return SeriesX.of(scene.bed.elevation).at(x)
+def _at(spec, x, y):
+    s = SeriesX.of(spec)
+    return s.at(x) if y is None else s.at(x, y)
 
 
-def manning_n(scene: "Scene", x: Any) -> np.ndarray:
-    """Manning roughness n(x), s m^-1/3."""
-    return SeriesX.of(scene.bed.manning_n).at(x)
+def _mask(region, x, y):
+    m = region_mask(region.x, x)
+    if y is not None and region.y is not None:
+        m &= region_mask(region.y, y)
+    return m
 
 
-def initial_water(scene: "Scene", x: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Initial ``(depth, velocity, wet_mask)`` at positions ``x``.
+def bed_elevation(scene: "Scene", x: Any, y: Any = None) -> np.ndarray:
+    """Bed elevation b(x) (b(x, y) in 2D), m."""
+    return _at(scene.bed.elevation, x, y)
+
+
+def manning_n(scene: "Scene", x: Any, y: Any = None) -> np.ndarray:
+    """Manning roughness n(x) (n(x, y) in 2D), s m^-1/3."""
+    return _at(scene.bed.manning_n, x, y)
+
+
+def initial_water(scene: "Scene", x: Any, y: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Initial ``(depth, velocity, wet_mask)`` at positions ``x`` (and ``y`` in 2D, where
+    the velocity is (n, 2): ``velocity`` along x, ``velocity_y`` along y).
 
     Water regions are applied in order, later ones overriding earlier ones where they
     overlap. A region given by ``surface`` gets ``depth = max(surface - bed, 0)``.
@@ -37,38 +50,45 @@ def initial_water(scene: "Scene", x: Any) -> tuple[np.ndarray, np.ndarray, np.nd
     velocity 0.
     """
     xa = np.asarray(x, dtype=np.float64)
+    ya = None if y is None else np.asarray(y, dtype=np.float64)
     depth = np.zeros(xa.shape)
-    velocity = np.zeros(xa.shape)
+    velocity = np.zeros(xa.shape if ya is None else xa.shape + (2,))
     bed = None
     for region in scene.water:
-        m = region_mask(region.x, xa)
+        m = _mask(region, xa, ya)
         if not m.any():
             continue
         xm = xa[m]
+        ym = None if ya is None else ya[m]
         if region.depth is not None:
-            d = SeriesX.of(region.depth).at(xm)
+            d = _at(region.depth, xm, ym)
         else:
             if bed is None:
-                bed = bed_elevation(scene, xa)
-            d = SeriesX.of(region.surface).at(xm) - bed[m]
+                bed = bed_elevation(scene, xa, ya)
+            d = _at(region.surface, xm, ym) - bed[m]
         depth[m] = np.clip(d, 0.0, None)
-        velocity[m] = SeriesX.of(region.velocity).at(xm)
+        if ya is None:
+            velocity[m] = _at(region.velocity, xm, None)
+        else:
+            velocity[m, 0] = _at(region.velocity, xm, ym)
+            velocity[m, 1] = _at(region.velocity_y, xm, ym)
     wet = depth > 0.0
     velocity[~wet] = 0.0
     return depth, velocity, wet
 
 
-def initial_tracer(scene: "Scene", name: str, x: Any) -> np.ndarray:
-    """Initial concentration (kg m^-3) of tracer ``name`` at positions ``x``."""
+def initial_tracer(scene: "Scene", name: str, x: Any, y: Any = None) -> np.ndarray:
+    """Initial concentration (kg m^-3) of tracer ``name`` at positions ``x`` (and ``y``)."""
     try:
         tracer = scene.tracer[name]
     except KeyError:
         known = ", ".join(scene.tracer) or "none"
         raise KeyError(f"scene {scene.name!r} has no tracer {name!r} (tracers: {known})") from None
     xa = np.asarray(x, dtype=np.float64)
+    ya = None if y is None else np.asarray(y, dtype=np.float64)
     c = np.full(xa.shape, float(tracer.background))
     for region in tracer.initial:
-        m = region_mask(region.x, xa)
+        m = _mask(region, xa, ya)
         if m.any():
-            c[m] = SeriesX.of(region.value).at(xa[m])
+            c[m] = _at(region.value, xa[m], None if ya is None else ya[m])
     return c

@@ -19,13 +19,15 @@ from ..sph.bed import add_bed_slope
 from ..sph.integrate import drift, kick, kick_with_friction, stable_dt
 from ..sph.kernels import lattice_sum
 from ..sph.line.bottom import bed_at_particles, bed_line
-from ..sph.line.walls import mirror_walls
+from ..sph.plane.bottom import bed_at_particles as bed_at_particles_plane
+from ..sph.plane.bottom import bed_plane
 from ..sph.neighbours import make_cells, resize_cells
 from ..sph.rates import pair_pass
 from ..sph.state import FLUID, INACTIVE
 from .diffusion import Diffusion
 from .initial import initial_tracer, initial_water
 from .particles import Particles
+from .walls import scene_walls
 
 TERM_DENSITY = "density_summation_variable_h"
 TERM_PRESSURE = "pressure_variational"
@@ -55,8 +57,7 @@ class Model:
     use_friction: bool
     friction_n_const: float
     bottom: object
-    wall_x: np.ndarray
-    wall_normal: np.ndarray
+    walls: object
     cells: object
     newton_tol: float
     newton_max_iter: int = 50
@@ -70,6 +71,10 @@ class Model:
     wall_reflections: int = 0
 
     # ---- derived quantities -------------------------------------------------
+    @property
+    def ndim(self):
+        return self.scene.ndim
+
     def fluid(self):
         """Boolean mask of the fluid particles among the active ones."""
         return self.p.kind[: self.p.n] == FLUID
@@ -101,10 +106,11 @@ class Model:
 
     def ensure_room(self, k=1):
         """Room for k more active particles plus the ghosts of the walls."""
-        need = self.p.n + k + max(64, self.p.n * self.wall_x.size)
+        per = self.walls.ghosts_per_particle
+        need = self.p.n + k + max(64, self.p.n * per)
         if need > self.capacity:
             self.compact()
-            need = self.p.n + k + max(64, self.p.n * self.wall_x.size)
+            need = self.p.n + k + max(64, self.p.n * per)
             if need > self.capacity:
                 self._grow(int(1.5 * need))
 
@@ -170,10 +176,10 @@ class Model:
         p = self.p
         n = p.n
         st, sc = p.state, p.scratch
-        if self.wall_x.size:
+        if self.walls:
             self.ensure_room(0)
             st, sc = p.state, p.scratch
-            reflected, ng = mirror_walls(n, st, sc, self.wall_x, self.wall_normal)
+            reflected, ng = self.walls.mirror(self)
             if ng < 0:
                 raise RuntimeError("ghost particle storage exhausted")
             self.wall_reflections += reflected
@@ -183,7 +189,7 @@ class Model:
                               self.lattice_sum)
         self.newton_iterations = max(self.newton_iterations, it)
         if self.use_bed:
-            bed_at_particles(n, st, self.bottom)
+            (bed_at_particles if self.ndim == 1 else bed_at_particles_plane)(n, st, self.bottom)
             add_bed_slope(n, st, sc.acc, self.g)
         self.diffusion.rates(self, h_max)
 
@@ -212,57 +218,89 @@ def _is_constant(values):
     return bool(np.all(values == values.flat[0]))
 
 
+def _lattice(scene, dx):
+    """Cell centres of the particle lattice (spacing dx) over the domain, as (x,) or (x, y)."""
+    x_min, x_max = (float(v) for v in scene.domain.x)
+    xl = x_min + (np.arange(int(round((x_max - x_min) / dx))) + 0.5) * dx
+    if scene.ndim == 1:
+        return xl, None
+    y_min, y_max = (float(v) for v in scene.domain.y)
+    yl = y_min + (np.arange(int(round((y_max - y_min) / dx))) + 0.5) * dx
+    gx, gy = np.meshgrid(xl, yl)
+    return gx.ravel(), gy.ravel()
+
+
+def _centred(lo, hi, margin, d):
+    """Points spaced d covering [lo - margin, hi + margin], symmetric about (lo + hi) / 2."""
+    k = int(np.ceil((hi - lo + 2 * margin) / d / 2.0))
+    return 0.5 * (lo + hi) + np.arange(-k, k + 1) * d
+
+
+def _bottom(scene, h_b, dx_b):
+    """Bottom particles over the domain and a margin: (sph bed bundle, bed values, n values)."""
+    margin = 2.0 * h_b + 2 * dx_b
+    x_min, x_max = (float(v) for v in scene.domain.x)
+    nbx = int(np.ceil((x_max - x_min + 2 * margin) / dx_b)) + 1
+    xb = x_min - margin + np.arange(nbx) * dx_b
+    if scene.ndim == 1:
+        b_bp = np.asarray(evaluate(scene.bed.elevation, xb), float) * np.ones(nbx)
+        n_bp = np.asarray(evaluate(scene.bed.manning_n, xb), float) * np.ones(nbx)
+        return bed_line(xb[0], dx_b, h_b, b_bp, n_bp), b_bp, n_bp
+    # in a plane the lattice is centred on the domain, so a scene symmetric about its
+    # centre lines sees a symmetric bed
+    xb = _centred(x_min, x_max, margin, dx_b)
+    yb = _centred(*(float(v) for v in scene.domain.y), margin, dx_b)
+    gx, gy = np.meshgrid(xb, yb)
+    b_bp = np.asarray(evaluate(scene.bed.elevation, gx, gy), float) * np.ones(gx.shape)
+    n_bp = np.asarray(evaluate(scene.bed.manning_n, gx, gy), float) * np.ones(gx.shape)
+    return bed_plane(xb[0], yb[0], dx_b, h_b, b_bp, n_bp), b_bp, n_bp
+
+
 def build_model(scene):
     """Place particles, evaluate bed and roughness, choose the terms, allocate storage."""
     num = scene.numerics
     phys = scene.physics
-    x_min, x_max = (float(v) for v in scene.domain.x)
+    dim = scene.ndim
     dx = float(num.dx)
     g = float(phys.g)
     rho_w = float(phys.rho_w)
 
     # Fluid particles at the centres of a lattice of spacing dx; only where there is water.
-    nlat = int(round((x_max - x_min) / dx))
-    xl = x_min + (np.arange(nlat) + 0.5) * dx
-    depth, vel, wet = initial_water(scene, xl)
+    xl, yl = _lattice(scene, dx)
+    depth, vel, wet = initial_water(scene, xl, yl)
     wet = wet & (depth > 0.0)
-    xf = xl[wet]
     d0 = depth[wet]
-    n = xf.size
+    n = int(wet.sum())
     if n == 0:
         raise ValueError(f"scene {scene.name!r} has no water")
+    if dim == 2 and any(getattr(scene.domain, s) != "wall" for s in ("left", "right")):
+        raise ValueError(f"scene {scene.name!r}: open sections in 2D are not built yet "
+                         "(domain.left and domain.right must be walls)")
 
     # Bed and roughness: bottom particles only where they vary.
     dx_b = float(scene.dx_b)
     h_b = num.h_factor * dx_b
-    margin = 2.0 * h_b + 2 * dx_b
-    nb = int(np.ceil((x_max - x_min + 2 * margin) / dx_b)) + 1
-    xb = x_min - margin + np.arange(nb) * dx_b
-    b_bp = np.asarray(evaluate(scene.bed.elevation, xb), float) * np.ones(nb)
-    n_bp = np.asarray(evaluate(scene.bed.manning_n, xb), float) * np.ones(nb)
+    bottom, b_bp, n_bp = _bottom(scene, h_b, dx_b)
     use_bed = not _is_constant(b_bp)
-    n_const = float(n_bp[0]) if _is_constant(n_bp) else None
+    n_const = float(n_bp.flat[0]) if _is_constant(n_bp) else None
     use_friction = not (n_const is not None and n_const == 0.0)
 
     names = list(scene.tracer.keys())
     du = np.array([float(scene.tracer[k].Du) for k in names], float)
-
-    walls = []
-    if scene.domain.left == "wall":
-        walls.append((x_min, 1.0))
-    if scene.domain.right == "wall":
-        walls.append((x_max, -1.0))
-    wall_x = np.array([w[0] for w in walls], float)
-    wall_normal = np.array([w[1] for w in walls], float)
+    walls = scene_walls(scene)
 
     h0 = num.h_factor * dx
     n_open = sum(getattr(scene.domain, side) in ("inflow", "outflow") for side in ("left", "right"))
-    cap = 2 * n + n * len(walls) + 64 + 200 * n_open
-    p = Particles(n, cap, scene.ndim, len(names))
+    cap = 2 * n + n * walls.ghosts_per_particle + 64 + 200 * n_open
+    p = Particles(n, cap, dim, len(names))
     p.ids[:n] = np.arange(n)
-    p.x[:n] = xf
+    if dim == 1:
+        p.x[:n] = xl[wet]
+    else:
+        p.x[:n, 0] = xl[wet]
+        p.x[:n, 1] = yl[wet]
     p.v[:n] = vel[wet]
-    p.m[:n] = rho_w * d0 * dx
+    p.m[:n] = rho_w * d0 * dx ** dim
     p.rho[:n] = rho_w * d0
     p.rho0[:n] = rho_w * d0
     p.h0[:n] = h0
@@ -270,12 +308,11 @@ def build_model(scene):
     p.h_cap[:n] = num.h_max_factor * h0
     p.reach[:n] = 2.0 * p.h_cap[:n]
     for k, name in enumerate(names):
-        p.conc[k, :n] = initial_tracer(scene, name, xf)
+        p.conc[k, :n] = initial_tracer(scene, name, xl[wet], None if yl is None else yl[wet])
     if n_const is not None:
         p.nman[:] = n_const
     if not use_bed:
-        p.b[:] = b_bp[0]
-    bottom = bed_line(xb[0], dx_b, h_b, b_bp, n_bp)
+        p.b[:] = b_bp.flat[0]
 
     terms = [TERM_DENSITY, TERM_PRESSURE]
     if num.artificial_viscosity:
@@ -293,17 +330,21 @@ def build_model(scene):
         terms.append(TERM_WALLS)
 
     cw = 2.0 * h0
-    x_lo = x_min - 2.0 * float(p.h_cap[:n].max()) - cw
-    x_hi = x_max + 2.0 * float(p.h_cap[:n].max()) + cw
-    ncell = int(np.ceil((x_hi - x_lo) / cw)) + 1
-    cells = make_cells([x_lo], cw, [ncell], cap)
+    pad = 2.0 * float(p.h_cap[:n].max()) + cw
+    lo = [float(scene.domain.x[0]) - pad]
+    hi = [float(scene.domain.x[1]) + pad]
+    if dim == 2:
+        lo.append(float(scene.domain.y[0]) - pad)
+        hi.append(float(scene.domain.y[1]) + pad)
+    shape = [int(np.ceil((b - a) / cw)) + 1 for a, b in zip(lo, hi)]
+    cells = make_cells(lo, cw, shape, cap)
     model = Model(
         scene=scene, p=p, g=g, rho_w=rho_w, dx0=dx, eta_visc=0.01 * dx, tracer_names=names,
         tracer_du=du, use_viscosity=bool(num.artificial_viscosity), use_bed=use_bed,
         use_friction=use_friction, friction_n_const=n_const if n_const is not None else np.nan,
-        bottom=bottom, wall_x=wall_x, wall_normal=wall_normal, cells=cells,
+        bottom=bottom, walls=walls, cells=cells,
         newton_tol=float(num.newton_tol), terms=terms, diffusion=Diffusion(num.diffusion, du, cap),
-        lattice_sum=lattice_sum(float(num.h_factor)),
+        lattice_sum=lattice_sum(float(num.h_factor), dim),
     )
     model.next_id = n
     from .openbc import OpenBoundaries
@@ -315,7 +356,7 @@ def build_model(scene):
     if use_bed:
         # Lake at rest as the bed is seen by the particles: where a region gives the free
         # surface, set the depth from the bed the solver interpolates, not the formula's.
-        bed_at_particles(p.n, p.state, bottom)
+        (bed_at_particles if dim == 1 else bed_at_particles_plane)(p.n, p.state, bottom)
         if n_const is not None:
             p.nman[:] = n_const
     return model

@@ -59,32 +59,40 @@ class Simulation:
 
     # ---- what the writers read -------------------------------------------------------
     def particle_record(self):
-        """(ids, fields) of the fluid particles now (buffers are boundary state): ``x``,
-        ``u``, depth ``h``, ``b``, ``eta``, smoothing length ``sml``, ``mass`` and every
-        tracer."""
+        """(ids, fields) of the fluid particles now (buffers are boundary state): ``x``
+        (and ``y``), ``u`` (and ``v``), depth ``h``, ``b``, ``eta``, smoothing length
+        ``sml``, ``mass`` and every tracer."""
         m = self.model
         p = m.p
         n = p.n
         f = p.kind[:n] == 0
         depth = p.rho[:n][f] / m.rho_w
-        rec = {"x": p.x[:n][f], "u": p.v[:n][f], "h": depth, "b": p.b[:n][f],
-               "eta": depth + p.b[:n][f], "sml": p.h[:n][f], "mass": p.m[:n][f]}
+        if m.ndim == 1:
+            rec = {"x": p.x[:n][f], "u": p.v[:n][f]}
+        else:
+            rec = {"x": p.x[:n, 0][f], "y": p.x[:n, 1][f], "u": p.v[:n, 0][f], "v": p.v[:n, 1][f]}
+        rec.update({"h": depth, "b": p.b[:n][f], "eta": depth + p.b[:n][f], "sml": p.h[:n][f],
+                    "mass": p.m[:n][f]})
         for k, name in enumerate(m.tracer_names):
             rec[name] = p.conc[k, :n][f]
         return p.ids[:n][f], rec
 
     def grid_sources(self):
         """What a grid interpolation sums over: every active particle and the wall ghosts
-        with their mirrored values, as (x, m, rho, h, fields) with fields ``u``, ``b`` and
-        the tracers."""
+        with their mirrored values, as (x, m, rho, h, fields) with fields ``u`` (and ``v``),
+        ``b`` and the tracers."""
         m = self.model
         p = m.p
         n, ng = p.n, p.ng
         active = np.nonzero(p.kind[:n] >= 0)[0]
         sel = np.concatenate([active, np.arange(n, n + ng)])
         src = np.concatenate([active, p.src[n:n + ng]])
-        sign = np.concatenate([np.ones(active.size), -np.ones(ng)])
-        fields = {"u": p.v[src] * sign, "b": p.b[src]}
+        ones = np.ones((active.size,) + p.gsign.shape[1:])
+        vel = p.v[src] * np.concatenate([ones, p.gsign[n:n + ng]])   # mirrored velocities
+        if m.ndim == 1:
+            fields = {"u": vel, "b": p.b[src]}
+        else:
+            fields = {"u": vel[:, 0], "v": vel[:, 1], "b": p.b[src]}
         for k, name in enumerate(m.tracer_names):
             fields[name] = p.conc[k][src]
         return p.x[sel], p.m[sel], p.rho[sel], p.h[sel], fields
@@ -167,7 +175,8 @@ class Simulation:
             m.drift(dt)
             m.update()
             m.half_kick(dt)
-            ke = float(np.dot(m.p.m[:n], m.p.v[:n] ** 2))
+            v2 = m.p.v[:n] ** 2
+            ke = float(np.dot(m.p.m[:n], v2 if v2.ndim == 1 else v2.sum(axis=1)))
             if ke < ke_prev:
                 m.p.v[:n] = 0.0
                 ke = 0.0

@@ -35,10 +35,10 @@ def _stub(name):
     return stub
 
 
-_NAMES = ("dim point zero separation distance dot axpy quotient unit store add_to speed "
+_NAMES = ("dim point zero separation distance dot axpy quotient unit store add_to speed finite "
           "kernel_norm gradient_norm smoothing_length cell_index row_range row_cells "
           "cell_gap").split()
-(dim, point, zero, separation, distance, dot, axpy, quotient, unit, store, add_to, speed,
+(dim, point, zero, separation, distance, dot, axpy, quotient, unit, store, add_to, speed, finite,
  kernel_norm, gradient_norm, smoothing_length, cell_index, row_range, row_cells,
  cell_gap) = (_stub(n) for n in _NAMES)
 
@@ -168,6 +168,15 @@ def _speed(v, i):
         return lambda v, i: math.sqrt(v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1])
     if _line(v):
         return lambda v, i: abs(v[i])
+
+
+@overload(finite, inline="always")
+def _finite(v, i):
+    """Whether every component of v_i is finite."""
+    if _plane(v):
+        return lambda v, i: math.isfinite(v[i, 0]) and math.isfinite(v[i, 1])
+    if _line(v):
+        return lambda v, i: math.isfinite(v[i])
 
 
 @overload(kernel_norm, inline="always")

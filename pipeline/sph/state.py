@@ -83,6 +83,7 @@ SCRATCH = (
     Field("pc", "m4 kg-1 s-2", "pressure factor g / (2 rho_w beta)"),
     Field("csnd", "m s-1", "wave speed sqrt(g d)"),
     Field("src", "", "particle a wall ghost mirrors", dtype=np.int64),
+    Field("gsign", "1", "signs mapping the mirrored velocity to a ghost's", vector=True),
     Field("xs", "m", "position in cell order", vector=True),
     Field("ms", "kg m-1", "mass in cell order"),
     Field("vs", "m s-1", "velocity in cell order", vector=True),

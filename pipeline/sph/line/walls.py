@@ -34,6 +34,7 @@ def make_ghosts(n, p, sc, wall_x, wall_normal):
                 p.v[g] = -p.v[i]
                 p.m[g] = p.m[i]
                 sc.src[g] = i
+                sc.gsign[g] = -1.0
                 g += 1
     return g - n
 
