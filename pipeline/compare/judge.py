@@ -104,6 +104,10 @@ def run_metrics(run_dir, scene=None, *, exact=..., reach_margin=None) -> dict:
     sol = params = None
     if exact is not None:
         sol = registry.get(exact)
+        if run.ndim not in sol.dims:
+            raise ValueError(f"{run.path}: exact solution {exact!r} judges "
+                             f"{' or '.join(f'{d}D' for d in sol.dims)} runs, this run is "
+                             f"{run.ndim}D")
         params = sol.resolve(run.scene(), given)
     out: dict[float, dict] = {}
     for i, t in enumerate(run.times):

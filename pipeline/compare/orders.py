@@ -80,7 +80,8 @@ def self_convergence(metrics_df: pd.DataFrame, variable: str = "C",
     covers ``variable`` (the Du > 0 tracer, say): the finest grid field is interpolated
     linearly onto each coarser run's grid and ``sum|q - q_ref| / sum|q_ref|`` is taken
     over the run's reach (``reach_lo``..``reach_hi`` where the record has them, else the
-    whole channel); NaN (dry) counts as 0. Columns: case, t, dx, ref_dx, variable,
+    whole channel); NaN (dry) counts as 0. In the plane the finest field is moved onto
+    the run's grid bilinearly (:func:`.fields2d.to_grid`). Columns: case, t, dx, ref_dx, variable,
     error (relative L1), observed_order, fitted_order (the finest run itself left out)."""
     cols = ["case", "t", "dx", "ref_dx", "variable", "error", "observed_order",
             "fitted_order"]
@@ -110,7 +111,13 @@ def self_convergence(metrics_df: pd.DataFrame, variable: str = "C",
             i = int(np.argmin(np.abs(run.times - float(r["t"]))))
             x = run.grid["x"]
             q = np.nan_to_num(run.grid[variable][i], nan=0.0)
-            qref = np.interp(x, xr_, qr)
+            if "y" in ref.grid and "y" in run.grid:        # in the plane: bilinear
+                from .fields2d import to_grid
+
+                qref = to_grid(qr, xr_, ref.grid["y"], x, run.grid["y"])
+                x = np.broadcast_to(x, q.shape)
+            else:
+                qref = np.interp(x, xr_, qr)
             lo = r.get("reach_lo", math.nan)
             hi = r.get("reach_hi", math.nan)
             mask = (x >= lo) & (x <= hi) if np.isfinite(lo) and np.isfinite(hi) \

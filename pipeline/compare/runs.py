@@ -1,7 +1,8 @@
 """Reading a finished run: ``load_run(run_dir)`` -> :class:`Run`.
 
-One run is a directory ``OUT/<key>/`` with ``grid.nc`` (dims ``time, x``; dry points
-NaN), ``particles.nc`` (dims ``trajectory, time``) and ``run.json``.
+One run is a directory ``OUT/<key>/`` with ``grid.nc`` (dims ``time, x``, or ``time, y,
+x`` in the plane; dry points NaN), ``particles.nc`` (dims ``trajectory, time``; ``x`` and
+in the plane ``y`` as coordinates) and ``run.json``.
 """
 from __future__ import annotations
 
@@ -15,8 +16,9 @@ __all__ = ["Run", "load_run"]
 
 class Run:
     """A run directory read into memory: ``summary`` (run.json), ``times`` (model s),
-    ``grid`` (dict name -> (n_times, n_x) array, plus ``x``) and ``particles`` (dict
-    name -> (n_particles, n_times) array)."""
+    ``grid`` (dict name -> (n_times, n_x) array, plus ``x``; in the plane (n_times, n_y,
+    n_x), plus ``x`` and ``y``) and ``particles`` (dict name -> (n_particles, n_times)
+    array)."""
 
     def __init__(self, path, summary, times, grid, particles):
         self.path = pathlib.Path(path)
@@ -28,6 +30,11 @@ class Run:
     @property
     def parameters(self) -> dict:
         return self.summary.get("parameters", {})
+
+    @property
+    def ndim(self) -> int:
+        """2 where the grid has a ``y`` axis (fields ``(time, y, x)``), else 1."""
+        return 2 if "y" in self.grid else 1
 
     @property
     def tracer_names(self) -> list[str]:
@@ -79,5 +86,5 @@ def load_run(run_dir) -> Run:
     if len(times) != len(tg) or len(times) != len(tp):
         raise ValueError(f"{d}: run.json has {len(times)} times, grid.nc {len(tg)}, "
                          f"particles.nc {len(tp)}")
-    # grid fields are (time, x); particle fields (trajectory, time)
+    # grid fields are (time, x) or (time, y, x); particle fields (trajectory, time)
     return Run(d, summary, times, grid, particles)

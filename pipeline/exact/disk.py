@@ -84,3 +84,103 @@ def leading_edge(t, u, Du, threshold, x0=X0, y0=Y0, radius=RADIUS, c0=1.0):
         return centre
     r = brentq(g, 0.0, hi, xtol=1e-10, rtol=1e-13, maxiter=500)
     return centre + r
+
+
+# --------------------------------------------------------------------------- side walls
+r"""Side walls at ``y = y_min`` and ``y = y_max`` (no flux: ``dC/dy = 0`` there) by images.
+
+With ``W = y_max - y_min`` the Neumann problem on the strip is solved by the free-space
+solution summed over the mirrored disks centred at ``y0 + 2 k W`` and
+``2 y_min - y0 + 2 k W`` (k = 0, +-1, ...): each wall maps the set of centres onto
+itself, so the sum is even about both walls (zero normal gradient) and, the mirrored
+disks lying outside the strip, it equals the initial disk inside it. The sum is taken
+outward in k until the largest contribution of the next pair anywhere in the strip is
+below ``tol * c0`` (the terms fall off like a Gaussian in k W / s). Mass in the strip is
+the disk's: the strip's integral of the sum is the whole plane's integral of one disk.
+"""
+
+
+def image_centres(y0, y_min, y_max, t, Du, radius=RADIUS, tol=1e-13, max_pairs=100000):
+    """The y of the disks the image sum takes (the disk itself first), outward in k until
+    the largest contribution of the newest images anywhere in the strip is below
+    ``tol`` (relative to c0)."""
+    width = float(y_max) - float(y_min)
+    if not width > 0:
+        raise ValueError(f"need y_min < y_max, got {y_min}, {y_max}")
+    s2 = _spread(t, Du)
+    y0 = float(y0)
+    mirror = 2.0 * float(y_min) - y0
+    centres = [y0, mirror]
+    for k in range(1, max_pairs):
+        new = [y0 + 2 * k * width, y0 - 2 * k * width,
+               mirror + 2 * k * width, mirror - 2 * k * width]
+        gap = [max(0.0, float(y_min) - yc, yc - float(y_max)) for yc in new]
+        top = max(float(_radial(d, s2, radius, 1.0)) for d in gap)
+        if top < tol:
+            return np.array(centres)
+        centres.extend(new)
+    raise RuntimeError("image sum did not converge")
+
+
+def walled_disk_concentration(x, y, t, u, Du, y_min, y_max, x0=X0, y0=Y0, radius=RADIUS,
+                              c0=1.0, tol=1e-13):
+    """C at ``(x, y)`` of the disk carried at ``u`` and diffused with ``Du`` between the
+    walls ``y_min`` and ``y_max`` (free in x): the free-space disk summed over its images
+    (see above); ``tol``: relative size of the last image pair taken."""
+    s2 = _spread(t, Du)
+    x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+    dxc = x - (x0 + u * t)
+    out = np.zeros(x.shape)
+    for yc in image_centres(y0, y_min, y_max, t, Du, radius, tol):
+        out += _radial(np.hypot(dxc, y - yc), s2, radius, 1.0)
+    out *= c0
+    return out if out.ndim else float(out)
+
+
+def walled_leading_edge(t, u, Du, threshold, y_min, y_max, x0=X0, y0=Y0, radius=RADIUS,
+                        c0=1.0, tol=1e-13):
+    """Largest x on the line ``y = y0`` with the walled ``C >= threshold`` (m); NaN where
+    C is below ``threshold`` at the moving centre. Each image term falls with the distance
+    from its centre, so C falls along the line beyond ``x0 + u t`` and the edge is one
+    root."""
+    if not 0.0 < threshold:
+        raise ValueError(f"threshold must be > 0, got {threshold}")
+    s2 = _spread(t, Du)
+    centre = x0 + u * t
+    if s2 == 0.0:
+        return leading_edge(t, u, Du, threshold, x0, y0, radius, c0)
+
+    def g(dx):
+        return float(walled_disk_concentration(centre + dx, y0, t, u, Du, y_min, y_max, x0,
+                                               y0, radius, c0, tol)) - threshold
+
+    if g(0.0) < 0.0:
+        return math.nan
+    if g(0.0) == 0.0:
+        return centre
+    hi = radius + 10.0 * math.sqrt(s2)
+    while g(hi) >= 0.0:
+        hi *= 2.0
+    return centre + brentq(g, 0.0, hi, xtol=1e-10, rtol=1e-13, maxiter=500)
+
+
+def fraction_between(a, b, t, u, Du, x0=X0, radius=RADIUS, n=400):
+    """Fraction of the disk's solute at ``a <= x <= b`` at time ``t`` (walls in y keep it
+    all in the strip): the disk's chord-length density in x convolved with the Gaussian of
+    variance ``2 Du t``, by Gauss-Legendre quadrature over the chord (``n`` nodes); for
+    ``Du t = 0`` the area of the disk's slice in closed form."""
+    from scipy.special import ndtr
+
+    s2 = _spread(t, Du)
+    centre = x0 + u * t
+    if s2 == 0.0:
+        def below(v):                     # area fraction of the disk at x <= v
+            q = min(1.0, max(-1.0, (v - centre) / radius))
+            return (math.asin(q) + q * math.sqrt(1.0 - q * q)) / math.pi + 0.5
+        return below(b) - below(a)
+    xi, w = np.polynomial.legendre.leggauss(n)
+    theta = 0.5 * math.pi * xi            # chord position R sin(theta), density cos^2 / (pi/2)
+    pos = centre + radius * np.sin(theta)
+    dens = np.cos(theta) ** 2
+    s = math.sqrt(s2)
+    return float(np.sum(w * dens * (ndtr((b - pos) / s) - ndtr((a - pos) / s))))

@@ -29,7 +29,7 @@ from .dambreak import ritter, ritter_front, stoker, stoker_contact, stoker_state
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 
 __all__ = ["FRONT_THRESHOLD", "MIDDLE_BAND", "REACH_FRACTION", "dambreak_parameters",
-           "Ritter", "Stoker"]
+           "put_tracer_norms", "Ritter", "Stoker"]
 
 #: Depth (m) above which a grid point counts as wet when locating the front.
 FRONT_THRESHOLD = 1e-3
@@ -139,6 +139,8 @@ class Ritter(_DamBreak):
         caption="Dotted verticals: exact, particle and grid fronts.")
 
     def detect(self, scene):
+        if getattr(scene, "ndim", 1) != 1:       # in the plane: ritter_2d
+            return False
         p = dambreak_parameters(scene)
         return p["h_left"] > 0.0 and p["h_right"] == 0.0
 
@@ -170,19 +172,31 @@ class Ritter(_DamBreak):
         dx = rec["dx"]
         rec["front_err_particle_dx"] = rec["front_err_particle"] / dx
         rec["front_err_grid_dx"] = rec["front_err_grid"] / dx
-        first = True
-        for name in run.tracer_names:
-            cg = run.grid.get(name)
-            if cg is None:
-                continue
+
+        def c_norms(name, cg):
             ce = self.profiles(p, xg, t, tracer=name)[2]
-            n = norms(cg[i], np.nan_to_num(ce, nan=0.0), wet & np.isfinite(cg[i]))
-            put(rec, f"c_{name}", n)
-            rec[f"exact_applies_c_{name}"] = rec[f"Du_{name}"] == 0.0
-            if first:
-                put(rec, "c", n)
-                rec["exact_applies_c"] = rec[f"exact_applies_c_{name}"]
-                first = False
+            return norms(cg[i], np.nan_to_num(ce, nan=0.0), wet & np.isfinite(cg[i]))
+
+        put_tracer_norms(rec, run, c_norms)
+
+
+def put_tracer_norms(rec, run, c_norms) -> None:
+    """``l1_c_<n>`` ... = ``c_norms(name, grid field)`` per tracer with a grid field (None:
+    skipped) and ``exact_applies_c_<n>`` (Du = 0); the first such tracer unsuffixed too."""
+    from ..compare.norms import put
+
+    first = True
+    for name in run.tracer_names:
+        cg = run.grid.get(name)
+        n = None if cg is None else c_norms(name, cg)
+        if n is None:
+            continue
+        put(rec, f"c_{name}", n)
+        rec[f"exact_applies_c_{name}"] = rec[f"Du_{name}"] == 0.0
+        if first:
+            put(rec, "c", n)
+            rec["exact_applies_c"] = rec[f"exact_applies_c_{name}"]
+            first = False
 
 
 class StokerParams(DamBreakParams):
@@ -230,6 +244,8 @@ class Stoker(_DamBreak):
         caption="Dotted verticals: exact shock and contact.")
 
     def detect(self, scene):
+        if getattr(scene, "ndim", 1) != 1:
+            return False
         p = dambreak_parameters(scene)
         return p["h_left"] > p["h_right"] > 0.0
 

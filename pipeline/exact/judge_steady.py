@@ -1,9 +1,11 @@
 """Steady states as registered exact solutions: the lake at rest, and the transcritical
 flow over a bump with a hydraulic jump carrying a pulsed tracer (paper case 4).
 
-Lake at rest: the exact solution is the initial state (u = 0, the free surface of t = 0).
-Record fields: ``max_u`` (m/s) over the particles, ``eta_dev`` the largest change of the
-particles' free surface since t = 0 (m), ``linf_u`` / ``linf_eta`` the same on the grid.
+Lake at rest: the exact solution is the initial state (u = 0, the free surface of t = 0),
+on a line or in the plane. Record fields: ``max_u`` (m/s) the largest speed over the
+particles (|u| on a line, sqrt(u^2 + v^2) in the plane), ``eta_dev`` the largest change
+of the particles' free surface since t = 0 (m), ``linf_u`` / ``linf_eta`` the same on the
+grid.
 
 Bump: the steady Goutal-Maurel flow of the imposed discharge ``q`` (left boundary) and
 outflow depth ``h_out`` (right boundary) over the scene's bed, and ``C(x, t) =
@@ -37,10 +39,12 @@ class LakeAtRest(ExactSolution):
 
     name = "lake_at_rest"
     title = "lake at rest"
+    dims = (1, 2)
     report = ReportSpec(
         tables=(Table("Lake at rest: the exact solution is the initial state",
                       ("t", "dx", "max_u", "linf_u", "eta_dev", "linf_eta"),
-                      "max_u: largest particle speed (m/s); linf_u: on the grid; eta_dev: "
+                      "max_u: largest particle speed (m/s; in 2D from u and v); linf_u: on "
+                      "the grid; eta_dev: "
                       "largest change of a particle's free surface since t = 0 (m); "
                       "linf_eta: on the grid."),),
         summary=lambda r, f: (
@@ -58,11 +62,28 @@ class LakeAtRest(ExactSolution):
         c = None if tracer is None else initial_tracer(p.scene, tracer, x)
         return np.asarray(depth, float), np.zeros_like(x), c
 
+    def centreline(self, p, run, x, t, tracer=None):
+        """In the plane: the run's own t = 0 centre line (the initial state), u = 0."""
+        if run is None or run.ndim == 1:
+            return self.profiles(p, x, t, tracer)
+        from ..compare.fields2d import centre_line
+
+        yg = run.grid["y"]
+        yc = 0.5 * (yg[0] + yg[-1])
+        xg = run.grid["x"]
+        line = lambda v: np.interp(x, xg, centre_line(run.grid[v][0], yg, yc))  # noqa: E731
+        c = line(tracer) if tracer is not None and tracer in run.grid else None
+        return line("h"), np.zeros(np.shape(x)), c
+
     def metrics(self, rec, run, i, t, p):
         part, grid = run.particles, run.grid
-        rec["max_u"] = float(np.nanmax(np.abs(part["u"][:, i])))
+        # the speed: |u| on a line, sqrt(u^2 + v^2) in the plane (files with v)
+        sp = np.abs(part["u"][:, i]) if "v" not in part else np.hypot(part["u"][:, i],
+                                                                         part["v"][:, i])
+        sg = np.abs(grid["u"][i]) if "v" not in grid else np.hypot(grid["u"][i], grid["v"][i])
+        rec["max_u"] = float(np.nanmax(sp))
         rec["eta_dev"] = float(np.nanmax(np.abs(part["eta"][:, i] - part["eta"][:, 0])))
-        rec["linf_u"] = float(np.nanmax(np.abs(grid["u"][i])))
+        rec["linf_u"] = float(np.nanmax(sg))
         rec["linf_eta"] = float(np.nanmax(np.abs(grid["eta"][i] - grid["eta"][0])))
 
 

@@ -69,7 +69,10 @@ class ReportSpec:
     and wall time on the sweep pages; ``"case"``: beside the peers on the case page);
     ``sweep_quantities(applies_c)`` / ``sweep_sets(applies_c)``: the convergence
     quantities of a sweep page and the error figure's lines (label -> quantity);
-    ``summary(record)``: the SUMMARY.md line of a record (after ``t`` and ``dx``).
+    ``summary(record)``: the SUMMARY.md line of a record (after ``t`` and ``dx``);
+    ``sweep_columns``: record columns the sweep page's table adds; ``self_convergence``:
+    grid variables whose differences between successive resolutions the sweep page of a
+    2D sweep tabulates (:func:`pipeline.compare.fields2d.successive_differences`).
     """
 
     tables: tuple = ()
@@ -85,6 +88,8 @@ class ReportSpec:
                                             | ({"L1 C": "l1_c"} if applies else {}))
     summary: Optional[Callable] = None
     caption: str = ""
+    sweep_columns: tuple = ()
+    self_convergence: tuple = ()
 
 
 class ExactSolution:
@@ -93,6 +98,8 @@ class ExactSolution:
 
     name: ClassVar[str] = ""
     title: ClassVar[str] = ""
+    #: the scene dimensions it judges (1: a line, 2: the plane)
+    dims: ClassVar[tuple] = (1,)
     Params: ClassVar[type[Parameters]] = Parameters
     report: ClassVar[ReportSpec] = ReportSpec()
 
@@ -142,6 +149,11 @@ class ExactSolution:
         """``(h, u, C)`` at ``x`` and time ``t`` (``C`` None without a tracer)."""
         raise NotImplementedError(f"{self.name}: no profiles")
 
+    def centreline(self, p: Parameters, run, x, t: float, tracer: Optional[str] = None):
+        """``(h, u, C)`` along the centre line of a 2D run at ``x`` (the figures' exact
+        line): :meth:`profiles` unless the solution needs the run (its initial state)."""
+        return self.profiles(p, x, t, tracer)
+
     def metrics(self, rec: dict, run, i: int, t: float, p: Parameters) -> None:
         """Add this solution's fields to ``rec`` for output ``i`` (time ``t``) of ``run``."""
 
@@ -161,6 +173,7 @@ def register(cls):
 def _load() -> None:
     """Import the modules that register the shipped solutions (idempotent)."""
     from . import judge_advection, judge_dambreak, judge_steady  # noqa: F401
+    from . import judge_disk, judge_invariants, judge_plane  # noqa: F401
 
 
 def names() -> tuple:
@@ -175,8 +188,14 @@ def get(name: str) -> ExactSolution:
     try:
         return REGISTRY[name]
     except KeyError:
-        raise ValueError(f"unknown exact solution {name!r}; registered: "
-                         f"{', '.join(sorted(REGISTRY))}") from None
+        raise ValueError(f"unknown exact solution {name!r}; registered: {_listing()}") from None
+
+
+def _listing() -> str:
+    """The registered names, those for a line first, then those for the plane."""
+    line = sorted(k for k, v in REGISTRY.items() if 1 in v.dims)
+    plane = sorted(k for k, v in REGISTRY.items() if 2 in v.dims)
+    return ", ".join(line) + (f"; in the plane: {', '.join(plane)}" if plane else "")
 
 
 def infer(scene) -> Optional[str]:

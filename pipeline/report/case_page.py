@@ -85,6 +85,11 @@ def case_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, profile_name: s
                      "(exact_applies_c = False). The resolution sweep's finest run is "
                      "the reference for C where a sweep covers this case.</p>")
     parts.append(notes(_GENERIC_NOTES + list(spec.notes), spec.notes))
+    if _is_2d(first["run_dir"]):
+        parts.extend(_plane_figures(job, df, sdir, exact, given, spec, log))
+        headline["records"] = df.to_dict("records")
+        write(path, page(title, "\n".join(parts), "../index.html"), log)
+        return path, headline
     parts.append("<h2>Profiles</h2>")
     for _, rec in df.iterrows():
         t = float(rec["t"])
@@ -100,3 +105,42 @@ def case_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, profile_name: s
     headline["records"] = df.to_dict("records")
     write(path, page(title, "\n".join(parts), "../index.html"), log)
     return path, headline
+
+
+def _is_2d(run_dir) -> bool:
+    from ..compare import load_run
+
+    try:
+        return load_run(run_dir).ndim == 2
+    except (FileNotFoundError, ValueError, OSError):
+        return False
+
+
+def _plane_figures(job: Job, df: pd.DataFrame, sdir: pathlib.Path, exact, given, spec,
+                   log) -> list[str]:
+    """The figures of a 2D case: maps of depth and each tracer at every output time, and
+    per judged time the centre line against the exact solution."""
+    from . import figures2d
+
+    first = df.iloc[0]
+    parts = ["<h2>Maps</h2>"]
+    base = sdir / "figures" / f"{slug(job.name)}_map"
+    for fig in figures2d.map_figures(first["run_dir"], base,
+                                     title=f"{job.scenario} / {job.name}, dx = {first['dx']:g} m"):
+        log(f"writing {fig}")
+        parts.append(img(rel(fig, sdir), f"map {fig.stem} of {job.name}"))
+    parts.append('<p class="note">SPH fields interpolated on the output grid, one panel per '
+                 "output time on one colour scale; blank: dry.</p>")
+    parts.append("<h2>Centre-line profiles</h2>")
+    for _, rec in df.iterrows():
+        t = float(rec["t"])
+        fig = sdir / "figures" / f"{slug(job.name)}_centre_t{slug(f'{t:g}')}.png"
+        figures2d.centreline_figure(rec["run_dir"], t, exact, rec.to_dict(), fig,
+                                    title=f"{job.scenario} / {job.name}, dx = {rec['dx']:g} m",
+                                    given=given)
+        log(f"writing {fig}")
+        parts.append(img(rel(fig, sdir), f"centre line of {job.name} at t = {t:g} s"))
+    parts.append('<p class="note">Line: the grid along the centre line; markers: particles '
+                 "within two particle spacings of it; black: the exact solution where there "
+                 "is one. " + html.escape(spec.caption) + "</p>")
+    return parts

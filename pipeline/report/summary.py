@@ -65,6 +65,11 @@ def sweep_lines(s: dict, out_dir: pathlib.Path, log) -> list[str]:
                          f"[table of every swept value]({link})")
             continue
         conv = c["conv"]
+        sd = c.get("self_2d")
+        if sd is not None and not sd.empty:
+            lines.append(_self_2d_line(case, c, sd, out_dir, base, log))
+            if conv is None or conv.empty:
+                continue
         if conv is None or conv.empty:
             lines.append(f"- {case} (exact: {c['exact']}): no errors")
             continue
@@ -92,6 +97,25 @@ def sweep_lines(s: dict, out_dir: pathlib.Path, log) -> list[str]:
         lines.append(f"- {case} (exact: {c['exact']}): {orders}{reach}; "
                      f"[all quantities, observed and fitted orders]({link}){self_c}")
     return lines + [""]
+
+
+def _self_2d_line(case, c, sd, out_dir, base, log) -> str:
+    """A 2D sweep without exact solution: differences between successive resolutions."""
+    link = write_table(sd, out_dir, base + "_successive_differences", log)
+    parts = []
+    for var, gv in sd.groupby("variable", sort=False):
+        dxs = " / ".join(f"{fmt(d, 'g')}->{fmt(n, 'g')}" for d, n in
+                         gv.drop_duplicates("dx")[["dx", "dx_next"]].to_numpy())
+        per_t = []
+        for t, g in gv.groupby("t"):
+            orders = [o for o in g["observed_order"] if np.isfinite(o)]
+            per_t.append(f"t = {fmt(t, 'g')} s " + " / ".join(fmt(e, ".3g") for e in g["diff_l1"])
+                         + (f" (order {' / '.join(fmt(o, '.2f') for o in orders)})"
+                            if orders else ""))
+        parts.append(f"{var} (dx {dxs} m): " + ", ".join(per_t))
+    return (f"- {case} (exact: {c['exact']}): differences between successive resolutions "
+            f"(relative L1 on the coarsest grid): " + "; ".join(parts)
+            + f"; [table]({link})")
 
 
 def summary_markdown(profile_name, description, stamp, total_s, run_s, case_heads,

@@ -83,13 +83,14 @@ def sweep_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, peers: pd.Data
         exact = cdf["exact"].iloc[0]
         applies = bool(cdf.get("exact_applies_c", pd.Series([False])).fillna(False).all())
         parts.append(f"<h2>Case {html.escape(str(case))} (exact: {html.escape(str(exact))})</h2>")
+        spec = registry.get(exact).report if isinstance(exact, str) and exact else \
+            registry.ReportSpec()
         parts.append(table(cdf, ["t", "dx", "n_particles", "steps", "wall_s", "l1_h", "l2_h",
                                   "linf_h", "l1_u", "l1_c", "exact_applies_c",
                                   "l1_h_domain_mean", "l1_c_domain_mean", "mass_drift", "c_min",
                                   "c_max", "h_m_rel_err", "shock_err_dx", "contact_err_dx",
-                                  "front_err_particle", "front_err_grid"]))
-        spec = registry.get(exact).report if isinstance(exact, str) and exact else \
-            registry.ReportSpec()
+                                  "front_err_particle", "front_err_grid"]
+                           + list(spec.sweep_columns)))
         quantities = spec.sweep_quantities(applies)
         conv = _conv_all(cdf, quantities)
         summary["cases"][case] = {"exact": exact, "conv": conv, "records": cdf}
@@ -118,12 +119,15 @@ def sweep_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, peers: pd.Data
         base = sdir / "figures" / f"sweep_{slug(job.name)}_{slug(case)}"
         sets = {label: convergence_table(cdf, q)
                 for label, q in spec.sweep_sets(applies).items()}
-        f1 = figures.sweep_error_figure(sets, f"{base}_errors.png",
-                                        f"{job.scenario} / {case}: relative errors against dx",
-                                        ylabel="relative L1 error (-): sum|q - q_exact| / "
-                                               "sum|q_exact|")
-        log(f"writing {f1}")
-        parts.append(img(rel(f1, sdir), "relative errors against dx"))
+        if sets or not spec.self_convergence:
+            f1 = figures.sweep_error_figure(sets, f"{base}_errors.png",
+                                            f"{job.scenario} / {case}: relative errors against dx",
+                                            ylabel="relative L1 error (-): sum|q - q_exact| / "
+                                                   "sum|q_exact|")
+            log(f"writing {f1}")
+            parts.append(img(rel(f1, sdir), "relative errors against dx"))
+        if spec.self_convergence:
+            parts.extend(_self_convergence_2d(cdf, case, spec, base, sdir, summary, job, log))
 
         parts.extend(sweep_peers_section(cdf, case, applies, base, sdir, peers, peers_csv, log))
         tracer = _first_tracer(cdf)
@@ -137,3 +141,37 @@ def sweep_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, peers: pd.Data
                          "l1_h_domain_mean"]))
     write(path, page(title, "\n".join(p for p in parts if p), "../index.html"), log)
     return path, summary
+
+
+def _self_convergence_2d(cdf, case, spec, base, sdir, summary, job, log) -> list[str]:
+    """Differences between successive resolutions of a 2D sweep (no exact solution): the
+    table and the differences against dx."""
+    from ..compare import fit_order
+    from ..compare.fields2d import successive_differences
+
+    tracer = _first_tracer(cdf)
+    names = [tracer if v == "tracer" else v for v in spec.self_convergence]
+    tabs = [successive_differences(cdf, v) for v in names if v]
+    tabs = [t for t in tabs if not t.empty]
+    if not tabs or cdf["dx"].nunique() < 2:
+        return []
+    sd = pd.concat(tabs, ignore_index=True)
+    summary["cases"][case]["self_2d"] = sd
+    sets = {}
+    for var, g in sd.groupby("variable", sort=False):
+        g = g.assign(error=g["diff_l1"])
+        g["fitted_order"] = g.groupby("t")["error"].transform(
+            lambda e: fit_order(g.loc[e.index, "dx"], e))
+        sets[f"|{var}_k - {var}_k+1|"] = g
+    fig = figures.sweep_error_figure(
+        sets, f"{base}_self_convergence.png",
+        f"{job.scenario} / {case}: differences between successive resolutions",
+        xlabel="particle spacing dx of the coarser run (m)",
+        ylabel="relative L1 difference (-): sum|q_k - q_k+1| / sum|q_finest|")
+    log(f"writing {fig}")
+    return ["<h3>Self-convergence: differences between successive resolutions</h3>"
+            "<p>No exact solution: each run and the next finer one on the coarsest run's "
+            "grid (bilinear, dry = 0); diff_l1 = sum|q_k - q_k+1| / sum|q_finest|, diff_linf "
+            "= max|q_k - q_k+1|; ratio of successive differences and the order it implies "
+            "(log ratio / log dx ratio).</p>" + table(sd), img(rel(fig, sdir),
+                                                           "differences against dx")]

@@ -1,0 +1,379 @@
+"""Exact solutions of flows in the plane: the rectangular dam break over a dry bed judged
+along its centre line (Ritter, ``ritter_2d``) and the normal flow with Manning friction on
+a slope (``normal_flow``, paper case 3's flow). The grid of a 2D run is ``(time, y, x)``.
+
+ritter_2d record fields: h0, x0, y_centre, t_valid, exact_valid (t <= t_valid); over the
+exact wetted part of the centre line (NaN beyond t_valid): l1_h, l2_h, linf_h, l1_u, l2_u,
+linf_u, l1_h_domain_mean (mean over the centre line), linf_v_centre (max |v| on it);
+front_exact, front_particle (largest x of the particles within 2 dx of the centre line),
+front_grid (largest centre-line x with h > 1e-3 m), their errors (m, and ``_dx``); l1_c...
+against the column's C.
+
+How long the centre line is Ritter's: the rarefaction head reaches the upstream wall
+``x_wall`` at ``(x0 - x_wall) / c0`` and the front reaches the downstream end ``x_end`` at
+``(x_end - x0) / (2 c0)``, ``c0 = sqrt(g h0)``; after either a reflected wave runs back
+into the judged part. A column across the whole width has the side walls as symmetry
+planes of the 1D flow (nothing reflects from them); a narrower column ``column_y`` sends
+waves in from its lateral edges, and since no signal of a dry-bed release from rest is
+faster than ``u + c <= 2 c0`` they reach the centre line no sooner than ``d / (2 c0)``,
+``d`` the distance of the centre line from the nearer edge. ``t_valid`` is the least of
+these three (or given).
+
+normal_flow record fields: depth, slope, manning, u_normal = d^(2/3) S^(1/2) / n,
+reach_lo, reach_hi (the judged reach: ``margin`` clear of both open ends), band;
+h_dev_grid = max |h / d - 1|, u_dev_grid = max |u / u_normal - 1|, v_dev_grid =
+max |v| / u_normal over the reach on the grid (dry = 0), the same at the particles
+(``_particles``), uniform (all six <= band), the h/u norms over the reach.
+"""
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+import numpy as np
+from pydantic import Field
+
+from .dambreak import ritter, ritter_front
+from .judge_dambreak import FRONT_THRESHOLD, put_tracer_norms
+from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
+
+__all__ = ["Ritter2D", "NormalFlow", "plane_y", "constant", "column_parameters",
+           "ritter_2d_valid_until", "NORMAL_FLOW_BAND", "NORMAL_FLOW_MARGIN"]
+
+#: default relative band of the normal flow's uniformity (depth and velocity)
+NORMAL_FLOW_BAND = 0.01
+#: default fraction of the channel length kept clear of each open end
+NORMAL_FLOW_MARGIN = 0.1
+#: half width of the band of particles taken as "on the centre line", in dx
+CENTRE_BAND_DX = 2.0
+
+
+def _pos(**kw):
+    return Field(default=None, gt=0, allow_inf_nan=False, **kw)
+
+
+def _num(**kw):
+    return Field(default=None, allow_inf_nan=False, **kw)
+
+
+def plane_y(scene, key: str, solution: str) -> tuple[float, float]:
+    """``domain.y`` of a 2D scene (else :class:`ParameterError` on ``key``)."""
+    y = getattr(scene.domain, "y", None)
+    if y is None:
+        raise ParameterError(key, "the scene is not 2D (no domain.y)", solution)
+    return float(y[0]), float(y[1])
+
+
+def constant(spec) -> Optional[float]:
+    """The number of a field or boundary spec that is one number, else None."""
+    if isinstance(spec, (int, float)) and not isinstance(spec, bool):
+        return float(spec)
+    root = getattr(spec, "root", None)
+    if isinstance(root, (int, float)) and not isinstance(root, bool):
+        return float(root)
+    return None
+
+
+def column_parameters(scene, solution: str = "ritter_2d") -> dict:
+    """The water column of a 2D dam-break scene: the one water region of constant depth
+    (``x0`` its downstream end, ``x_wall`` its upstream end, ``column_y`` its y range,
+    ``h_left``) and per tracer the constant value over it (``C_left``)."""
+    wet = [w for w in scene.water if w.depth is not None and (constant(w.depth) or 0.0) > 0.0]
+    if len(wet) != 1 or len(scene.water) != 1:
+        raise ParameterError("x0", "not one water region of constant depth; give x0, h_left, "
+                             "x_wall and column_y", solution)
+    w = wet[0]
+    y = w.y if w.y is not None else plane_y(scene, "column_y", solution)
+    cl = {}
+    for name, tr in scene.tracer.items():
+        val = float(tr.background)
+        for r in tr.initial:
+            v = constant(r.value)
+            if v is not None and r.x[0] <= w.x[0] and r.x[1] >= w.x[1] and (
+                    r.y is None or (r.y[0] <= y[0] and r.y[1] >= y[1])):
+                val = v
+        cl[name] = val
+    return {"x0": float(w.x[1]), "x_wall": float(w.x[0]), "h_left": constant(w.depth),
+            "column_y": (float(y[0]), float(y[1])), "C_left": cl}
+
+
+def ritter_2d_valid_until(p) -> float:
+    """The last time the centre line is Ritter's (module docstring)."""
+    if p.t_valid is not None:
+        return p.t_valid
+    c0 = math.sqrt(p.g * p.h_left)
+    bounds = [(p.x0 - p.x_wall) / c0, (p.x_end - p.x0) / (2.0 * c0)]
+    a, b = p.column_y
+    tol = 1e-9 * max(1.0, p.y_max - p.y_min)
+    if a > p.y_min + tol or b < p.y_max - tol:
+        bounds.append(min(p.y_centre - a, b - p.y_centre) / (2.0 * c0))
+    return float(min(bounds))
+
+
+class Ritter2DParams(Parameters):
+    x0: Optional[float] = _num()
+    h_left: Optional[float] = _pos()
+    C_left: Optional[dict[str, float]] = None
+    g: Optional[float] = _pos()
+    x_wall: Optional[float] = _num()
+    x_end: Optional[float] = _num()
+    column_y: Optional[tuple[float, float]] = None
+    y_min: Optional[float] = _num()
+    y_max: Optional[float] = _num()
+    y_centre: Optional[float] = _num()
+    t_valid: Optional[float] = _pos()
+
+
+def _centre(scene, name):
+    a, b = plane_y(scene, "y_centre", name)
+    return 0.5 * (a + b)
+
+
+@register
+class Ritter2D(ExactSolution):
+    """Rectangular dam break over a dry bed: Ritter along the centre line, until waves
+    reflected from the walls (or sent in from a narrower column's edges) arrive."""
+
+    name = "ritter_2d"
+    title = "Ritter along the centre line (2D)"
+    dims = (2,)
+    Params = Ritter2DParams
+    report = ReportSpec(
+        tables=(Table("Centre line against Ritter, and the front",
+                      ("t", "dx", "t_valid", "exact_valid", "l1_h", "l1_u", "linf_v_centre",
+                       "front_exact", "front_particle", "front_err_particle",
+                       "front_err_particle_dx", "front_grid", "front_err_grid",
+                       "front_err_grid_dx"),
+                      "Depth and velocity on the centre line y = y_centre of the grid against "
+                      "Ritter over the exact wetted region; judged only up to t_valid (the "
+                      "first arrival of a reflected wave, see docs/exact_solutions.md); the "
+                      "issue's target is L1 h <= 1 % at dx = 0.05 m for a 0.7 m column."),),
+        notes={"linf_v_centre": "max |v| on the centre line (m/s): 0 by symmetry",
+               "t_valid, exact_valid": "last time the centre line is Ritter's (s), and "
+                                       "whether t <= t_valid (else the norms are n/a)"},
+        peers=None, sweep_columns=("t_valid", "linf_v_centre"),
+        summary=lambda r, f: (
+            f"centre line L1 h = {f(r.get('l1_h'))}, L1 u = {f(r.get('l1_u'))}"
+            + ("" if r.get("exact_valid", True) else
+               f" (t > t_valid = {f(r.get('t_valid'))} s: not judged)")
+            + f"; front error: particles {f(r.get('front_err_particle'))} m, grid "
+            f"{f(r.get('front_err_grid'))} m; max |v| on the centre line "
+            f"{f(r.get('linf_v_centre'))} m/s; volume drift {f(r.get('volume_drift'))}"),
+        caption="Centre line y = y_centre; dotted verticals: exact, particle and grid fronts.",
+        overlays=(("front_exact", "k"), ("front_particle", "C1"), ("front_grid", "C0")),
+        overlay_all=False)
+
+    def from_scene(self, scene):
+        cache = {}
+
+        def col(k):
+            def get():
+                if "c" not in cache:
+                    cache["c"] = column_parameters(scene, self.name)
+                return cache["c"][k]
+            return get
+
+        y = lambda i: (lambda: plane_y(scene, "y_min" if i == 0 else "y_max", self.name)[i])  # noqa: E731
+        return {"x0": col("x0"), "h_left": col("h_left"), "x_wall": col("x_wall"),
+                "column_y": col("column_y"), "C_left": col("C_left"),
+                "x_end": lambda: float(scene.domain.x[1]), "g": lambda: float(scene.physics.g),
+                "y_min": y(0), "y_max": y(1), "y_centre": lambda: _centre(scene, self.name)}
+
+    def detect(self, scene):
+        if getattr(scene, "ndim", 1) != 2 or any(r.velocity != 0.0 for r in scene.water):
+            return False
+        c = column_parameters(scene, self.name)
+        return (c["x0"] < float(scene.domain.x[1]) and constant(scene.bed.elevation) is not None
+                and constant(scene.bed.manning_n) == 0.0)
+
+    def profiles(self, p, x, t, tracer=None):
+        h, u = ritter(np.asarray(x, float), t, h0=p.h_left, x0=p.x0, g=p.g)
+        c = None
+        if tracer is not None:
+            c = np.where(h > 0.0, (p.C_left or {}).get(tracer, math.nan), np.nan)
+        return h, u, c
+
+    def metrics(self, rec, run, i, t, p):
+        from ..compare.fields2d import centre_line, near_line
+        from ..compare.norms import norms, put
+
+        xg, yg = run.grid["x"], run.grid["y"]
+        yc = p.y_centre
+        hg = centre_line(run.grid["h"][i], yg, yc)
+        ug = centre_line(run.grid["u"][i], yg, yc)
+        he, ue, _ = self.profiles(p, xg, t)
+        t_valid = ritter_2d_valid_until(p)
+        valid = t <= t_valid * (1 + 1e-12)
+        wet = (he > 0.0) & (xg >= p.x_wall)
+        rec.update(h0=p.h_left, x0=p.x0, y_centre=yc, t_valid=t_valid, exact_valid=valid)
+        nh, nu = norms(hg, he, wet), norms(ug, ue, wet)
+        if not valid:
+            nh = dict.fromkeys(nh, math.nan)
+            nu = dict.fromkeys(nu, math.nan)
+        put(rec, "h", nh)
+        put(rec, "u", nu)
+        rec["l1_h_domain_mean"] = float(np.mean(np.abs(np.nan_to_num(hg, nan=0.0) - he))) \
+            if valid else math.nan
+        vg = run.grid.get("v")
+        rec["linf_v_centre"] = float(np.nanmax(np.abs(centre_line(vg[i], yg, yc)))) \
+            if vg is not None and np.isfinite(vg[i]).any() else math.nan
+        dx = rec["dx"]
+        xp = run.particles["x"][:, i]
+        yp = run.particles["y"][:, i] if "y" in run.particles else np.full_like(xp, yc)
+        band = near_line(yp, yc, CENTRE_BAND_DX * dx) & np.isfinite(xp)
+        front = ritter_front(t, h0=p.h_left, x0=p.x0, g=p.g)
+        rec["front_exact"] = front
+        rec["front_particle"] = float(np.max(xp[band])) if band.any() else math.nan
+        wg = np.nan_to_num(hg, nan=0.0) > FRONT_THRESHOLD
+        rec["front_grid"] = float(xg[wg].max()) if wg.any() else math.nan
+        for k in ("particle", "grid"):
+            rec[f"front_err_{k}"] = rec[f"front_{k}"] - front
+            rec[f"front_err_{k}_dx"] = rec[f"front_err_{k}"] / dx
+
+        def c_norms(name, cg):
+            ce = self.profiles(p, xg, t, tracer=name)[2]
+            if not np.isfinite(ce[wet]).all():
+                return None
+            cl = centre_line(cg[i], yg, yc)
+            n = norms(cl, np.nan_to_num(ce, nan=0.0), wet & np.isfinite(cl))
+            return n if valid else dict.fromkeys(n, math.nan)
+
+        put_tracer_norms(rec, run, c_norms)
+
+
+# --------------------------------------------------------------------------- normal flow
+
+class NormalFlowParams(Parameters):
+    depth: Optional[float] = _pos()
+    slope: Optional[float] = _pos()
+    manning: Optional[float] = _pos()
+    margin: Optional[float] = Field(default=None, ge=0, allow_inf_nan=False)
+    band: float = Field(default=NORMAL_FLOW_BAND, gt=0, allow_inf_nan=False)
+    x_min: Optional[float] = _num()
+    x_max: Optional[float] = _num()
+
+
+def bed_slope(scene, solution: str = "normal_flow") -> float:
+    """S = -db/dx of a plane bed falling along +x and level across (else
+    :class:`ParameterError` on ``slope``)."""
+    from ..scenario.series import evaluate
+
+    a, b = (float(v) for v in scene.domain.x)
+    ya, yb = plane_y(scene, "slope", solution)
+    xs = np.linspace(a, b, 65)
+    rows = [np.asarray(evaluate(scene.bed.elevation, xs, np.full_like(xs, yv)), float)
+            * np.ones_like(xs) for yv in np.linspace(ya, yb, 5)]
+    z = np.array(rows)
+    slope = -np.polyfit(xs, z[0], 1)[0]
+    resid = np.max(np.abs(z - (z[0, 0] - slope * (xs - xs[0]))))
+    scale = max(1.0, abs(slope) * (b - a))
+    if not slope > 0 or resid > 1e-9 * scale:
+        raise ParameterError("slope", "the bed is not a plane falling along +x and level "
+                             "across; give slope", solution)
+    return float(slope)
+
+
+def normal_flow_from_scene(scene, solution: str) -> dict:
+    def manning():
+        v = constant(scene.bed.manning_n)
+        if v is None or v <= 0:
+            raise ParameterError("manning", "bed.manning_n is not one positive number; give "
+                                 "manning", solution)
+        return v
+
+    def depth():
+        right = getattr(scene.boundary, "right", None)
+        v = constant(getattr(right, "depth", None)) if right is not None else None
+        if v is None and len(scene.water) == 1 and scene.water[0].depth is not None:
+            v = constant(scene.water[0].depth)
+        if v is None or v <= 0:
+            raise ParameterError("depth", "neither boundary.right.depth nor the water region "
+                                 "gives one depth; give depth", solution)
+        return v
+
+    def margin():
+        return NORMAL_FLOW_MARGIN * (float(scene.domain.x[1]) - float(scene.domain.x[0]))
+
+    return {"slope": lambda: bed_slope(scene, solution), "manning": manning, "depth": depth,
+            "margin": margin, "x_min": lambda: float(scene.domain.x[0]),
+            "x_max": lambda: float(scene.domain.x[1])}
+
+
+def normal_velocity(p) -> float:
+    return p.depth ** (2.0 / 3.0) * math.sqrt(p.slope) / p.manning
+
+
+def _dev(sim, ref):
+    return float(np.max(np.abs(np.nan_to_num(sim, nan=0.0) / ref - 1.0))) if np.size(sim) \
+        else math.nan
+
+
+def normal_flow_metrics(rec, run, i, p) -> None:
+    """The normal_flow record fields (module docstring) of output ``i``."""
+    from ..compare.norms import norms, put
+
+    un = normal_velocity(p)
+    lo, hi = p.x_min + p.margin, p.x_max - p.margin
+    xg = run.grid["x"]
+    reach = (xg >= lo) & (xg <= hi)
+    hg, ug = run.grid["h"][i][..., reach], run.grid["u"][i][..., reach]
+    rec.update(depth=p.depth, slope=p.slope, manning=p.manning, u_normal=un, reach_lo=lo,
+               reach_hi=hi, band=p.band)
+    rec["h_dev_grid"] = _dev(hg, p.depth)
+    rec["u_dev_grid"] = _dev(ug, un)
+    vg = run.grid.get("v")
+    rec["v_dev_grid"] = float(np.max(np.abs(np.nan_to_num(vg[i][..., reach])))) / un \
+        if vg is not None else math.nan
+    part = run.particles
+    xp = part["x"][:, i]
+    sel = np.isfinite(xp) & (xp >= lo) & (xp <= hi)
+    rec["h_dev_particles"] = _dev(part["h"][sel, i], p.depth)
+    rec["u_dev_particles"] = _dev(part["u"][sel, i], un)
+    rec["v_dev_particles"] = float(np.max(np.abs(np.nan_to_num(part["v"][sel, i])))) / un \
+        if "v" in part and sel.any() else math.nan
+    devs = [rec[f"{q}_dev_{w}"] for q in "huv" for w in ("grid", "particles")]
+    rec["uniform"] = bool(all(np.isfinite(d) and d <= p.band for d in devs))
+    put(rec, "h", norms(hg.ravel(), np.full(hg.size, p.depth)))
+    put(rec, "u", norms(ug.ravel(), np.full(ug.size, un)))
+
+
+NORMAL_FLOW_TABLE = Table(
+    "Normal flow: uniform depth and velocity away from the open ends",
+    ("t", "dx", "depth", "u_normal", "reach_lo", "reach_hi", "band", "h_dev_grid",
+     "u_dev_grid", "v_dev_grid", "h_dev_particles", "u_dev_particles", "v_dev_particles",
+     "uniform"),
+    "u_normal = d^(2/3) S^(1/2) / n (Manning); *_dev = max |h/d - 1|, max |u/u_normal - 1|, "
+    "max |v|/u_normal over reach_lo..reach_hi (margin clear of each open end) on the grid "
+    "(dry = 0) and at the particles; uniform: all within band.")
+
+
+def normal_flow_summary(r, f) -> str:
+    return (f"normal flow d = {f(r.get('depth'), '.4g')} m, u = {f(r.get('u_normal'), '.4g')} "
+            f"m/s: depth within {f(r.get('h_dev_grid'))} (grid) / "
+            f"{f(r.get('h_dev_particles'))} (particles), velocity within "
+            f"{f(r.get('u_dev_grid'))} / {f(r.get('u_dev_particles'))} over "
+            f"[{f(r.get('reach_lo'), '.4g')}, {f(r.get('reach_hi'), '.4g')}] m (band "
+            f"{f(r.get('band'))}: {'uniform' if r.get('uniform') else 'NOT uniform'})")
+
+
+@register
+class NormalFlow(ExactSolution):
+    """Uniform flow on a slope with Manning friction: h = d, u = d^(2/3) S^(1/2) / n."""
+
+    name = "normal_flow"
+    title = "normal flow (Manning)"
+    dims = (2,)
+    Params = NormalFlowParams
+    report = ReportSpec(tables=(NORMAL_FLOW_TABLE,), summary=normal_flow_summary,
+                        sweep_columns=("h_dev_grid", "u_dev_grid"),
+                        caption="Centre line; black: the normal depth and velocity.")
+
+    def from_scene(self, scene):
+        return normal_flow_from_scene(scene, self.name)
+
+    def profiles(self, p, x, t, tracer=None):
+        x = np.asarray(x, float)
+        return np.full(x.shape, p.depth), np.full(x.shape, normal_velocity(p)), None
+
+    def metrics(self, rec, run, i, t, p):
+        normal_flow_metrics(rec, run, i, p)
