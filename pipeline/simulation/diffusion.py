@@ -1,11 +1,27 @@
 """Solute diffusion of a run's tracers, by the scheme its scene names (the pair term itself
-is ``sph.transport.diffusion_rate``):
+is ``sph.transport.diffusion_rate``). With the rate written dC_i/dt = sum_j a_ij (C_j - C_i),
+a_ij >= 0, the stiffness of a step of length dt is its diffusion number
+beta = 2 dt max_i d_i, d_i = sum_j a_ij (``diffusion_rate`` with ``diagonal``): by Gershgorin
+every eigenvalue of dt L lies in [-beta, 0].
 
 - ``"explicit"``: DC/Dt is evaluated with the other rates and kicked with the velocity
   (leap-frog); the step obeys dt <= 0.125 h^2 / Du (paper eq. 34);
 - ``"rkl2"``: after each step, C is advanced over dt at the new positions by RKL2
-  super-time-stepping (Meyer, Balsara and Aslam 2014), s stages for dt up to
-  (s^2 + s - 2)/4 explicit steps; the step obeys the CFL limit only.
+  super-time-stepping (Meyer, Balsara and Aslam 2014): s stages are stable for
+  beta <= (s^2 + s - 2) / 2, and s is the larger of the count that bound asks for and the
+  count for dt up to (s^2 + s - 2)/4 steps of 0.125 h_min^2 / Du (the larger one on a line,
+  the bound in a plane). Stable but only accurate while dt is short against the decay
+  times of the resolved modes: its polynomial does not damp the modes with dt lambda >> 1
+  (|R| up to 1 there where exp(-dt lambda) is tiny), so with Du = 1e5 on a 50 m pool one
+  CFL step leaves C between 0.2 and 0.8 where it should be uniform;
+- ``"chebyshev"``: after each step, C = exp(dt L) C at the new positions, by the Chebyshev
+  series of the exponential on [-beta, 0] (``sph.transport.chebyshev_coefficients``,
+  Tal-Ezer and Kosloff 1984) to 1e-12: about 5 sqrt(beta) evaluations of the rate (RKL2
+  needs 1.4 sqrt(beta)) and the exact decay of every mode, stiff or not, so it is the
+  scheme for stiff cases (Du h^-2 dt >> 1). exp(dt L) has no negative entries (a_ij >= 0):
+  no new extrema, beyond the 1e-12 of the truncation. The polynomial is normalised to 1 at
+  0, so the solute mass is kept to round-off; with open sections, buffers are fixed
+  values and the series is the exact solution of the affine problem to the same 1e-12.
 
 With open sections, what a step's diffusion moves across them is accumulated in
 ``open.diffusive_exchange`` (pairs inside the fluid cancel), so the solute balance closes.
@@ -14,20 +30,28 @@ import numpy as np
 
 from ..sph.ghosts import sync_ghost_field
 from ..sph.integrate import kick_scalar
-from ..sph.transport import diffusion_rate, rkl2_coefficients, rkl2_stage, rkl2_stages
+from ..sph.transport import (chebyshev_coefficients, chebyshev_stage, diffusion_rate,
+                             rkl2_coefficients, rkl2_stage, rkl2_stages)
 
 _WORK = ("y0", "y1", "y2", "yn", "ly0", "ly1")
 
+SCHEMES = ("explicit", "rkl2", "chebyshev")
+
 
 class Diffusion:
-    """The tracers' diffusivities and the scheme; ``max_stages`` records the largest RKL2
-    stage count used."""
+    """The tracers' diffusivities and the scheme; ``max_stages`` records the largest number
+    of rate evaluations in one step (RKL2 stages, or Chebyshev terms), ``max_beta`` the
+    largest diffusion number of a step (super-time-stepped schemes)."""
 
-    def __init__(self, scheme, du, capacity):
+    def __init__(self, scheme, du, capacity, tol=1e-12):
+        if scheme not in SCHEMES:
+            raise ValueError(f"unknown diffusion scheme {scheme!r}: one of {SCHEMES}")
         self.scheme = scheme
         self.du = np.asarray(du, float)
+        self.tol = float(tol)
         self.work = {k: np.zeros(capacity) for k in _WORK}
         self.max_stages = 0
+        self.max_beta = 0.0
 
     @property
     def explicit(self):
@@ -44,6 +68,15 @@ class Diffusion:
         p = model.p
         sync_ghost_field(p.n, p.ng, p.src, conc)
         diffusion_rate(p.n, p.state, model.cells, conc, self.du[k], h_max, out)
+
+    def diffusion_number(self, model, k, dt):
+        """beta = 2 dt max_i d_i of tracer k at the current positions (the spectrum of
+        dt L lies in [-beta, 0])."""
+        p = model.p
+        n = p.n
+        d = self.work["ly0"]
+        diffusion_rate(n, p.state, model.cells, p.conc[k], self.du[k], model.h_max, d, True)
+        return 2.0 * dt * float(d[:n].max()) if n else 0.0
 
     def rates(self, model, h_max):
         """DC/Dt of every diffusing tracer at the current positions (explicit scheme)."""
@@ -69,37 +102,114 @@ class Diffusion:
                         0.5 * dt * float(np.dot(p.m[:n], p.dcdt[k, :n])) / model.rho_w)
 
     def after_step(self, model, dt):
-        """Advance every diffusing tracer over ``dt`` at the current positions by RKL2
-        (super-time-stepped scheme; nothing for the explicit one)."""
-        if self.scheme != "rkl2":
+        """Advance every diffusing tracer over ``dt`` at the current positions (the
+        super-time-stepped schemes; nothing for the explicit one)."""
+        if self.explicit:
             return
+        p = model.p
+        n = p.n
+        fluid_m = p.m[:n] * (p.kind[:n] == 0)
+        for k in range(self.du.size):
+            if self.du[k] <= 0.0:
+                continue
+            beta = self.diffusion_number(model, k, dt)
+            self.max_beta = max(self.max_beta, beta)
+            mass0 = float(np.dot(fluid_m, p.conc[k, :n]))
+            if self.scheme == "rkl2":
+                self._rkl2(model, k, dt, beta)
+            else:
+                self._chebyshev(model, k, dt, beta)
+            if model.open:
+                model.open.diffusive_exchange[k] += (
+                    float(np.dot(fluid_m, p.conc[k, :n])) - mass0) / model.rho_w
+
+    def _rkl2(self, model, k, dt, beta):
         p = model.p
         n = p.n
         h_max = model.h_max
         h_min = float(p.h[:n].min())
-        for k in range(self.du.size):
-            du = self.du[k]
-            if du <= 0.0:
-                continue
-            s = rkl2_stages(dt, 0.125 * h_min * h_min / du)
-            self.max_stages = max(self.max_stages, s)
-            w = self.work
-            y0 = w["y0"]
-            y0[:] = p.conc[k]
-            ly0 = w["ly0"]
-            self._rate(model, k, y0, ly0, h_max)
-            y2, y1, yn, ly1 = w["y2"], w["y1"], w["yn"], w["ly1"]
-            fluid_m = p.m[:n] * (p.kind[:n] == 0)
-            mass0 = float(np.dot(fluid_m, y0[:n]))
-            y2[:] = y0
-            coef = rkl2_coefficients(s)
-            rkl2_stage(n, y1, y0, y0, y0, ly0, ly0, 0.0, 0.0, coef[0][2], 0.0, dt)
-            for j in range(2, s + 1):
-                mu, nu, mu_t, gamma_t = coef[j - 1]
-                self._rate(model, k, y1, ly1, h_max)
-                rkl2_stage(n, yn, y1, y2, y0, ly1, ly0, mu, nu, mu_t, gamma_t, dt)
-                y2, y1, yn = y1, yn, y2
-            p.conc[k, :n] = y1[:n]
-            if model.open:
-                model.open.diffusive_exchange[k] += (
-                    float(np.dot(fluid_m, y1[:n])) - mass0) / model.rho_w
+        du = self.du[k]
+        # dt / (dt of forward Euler's bound) = beta / 2; s^2 + s - 2 >= 2 beta
+        s = max(rkl2_stages(dt, 0.125 * h_min * h_min / du), rkl2_stages(0.5 * beta, 1.0))
+        if s * s + s - 2 < 2.0 * beta:       # every stage of RKL2(s) is stable to here
+            raise AssertionError(f"RKL2 with {s} stages is unstable at beta = {beta}")
+        self.max_stages = max(self.max_stages, s)
+        w = self.work
+        y0 = w["y0"]
+        y0[:] = p.conc[k]
+        ly0 = w["ly0"]
+        self._rate(model, k, y0, ly0, h_max)
+        y2, y1, yn, ly1 = w["y2"], w["y1"], w["yn"], w["ly1"]
+        y2[:] = y0
+        coef = rkl2_coefficients(s)
+        rkl2_stage(n, y1, y0, y0, y0, ly0, ly0, 0.0, 0.0, coef[0][2], 0.0, dt)
+        for j in range(2, s + 1):
+            mu, nu, mu_t, gamma_t = coef[j - 1]
+            self._rate(model, k, y1, ly1, h_max)
+            rkl2_stage(n, yn, y1, y2, y0, ly1, ly0, mu, nu, mu_t, gamma_t, dt)
+            y2, y1, yn = y1, yn, y2
+        p.conc[k, :n] = y1[:n]
+
+    def _chebyshev(self, model, k, dt, beta):
+        """C <- sum_k c_k T_k(Y) C, Y = I + (2 dt / beta) L, by the three-term recurrence."""
+        p = model.p
+        n = p.n
+        if beta <= 0.0:
+            return
+        h_max = model.h_max
+        coef = chebyshev_coefficients(beta, self.tol)
+        self.max_stages = max(self.max_stages, coef.size - 1)
+        a = 2.0 * dt / beta
+        w = self.work
+        t0, t1, t2, acc, lt = w["y0"], w["y1"], w["y2"], w["yn"], w["ly1"]
+        t0[:] = p.conc[k]
+        acc[:n] = coef[0] * t0[:n]
+        self._rate(model, k, t0, lt, h_max)
+        chebyshev_stage(n, t1, t0, t0, lt, 1.0, 0.0, a, coef[1], acc)
+        for j in range(2, coef.size):
+            self._rate(model, k, t1, lt, h_max)
+            chebyshev_stage(n, t2, t1, t0, lt, 2.0, 1.0, a, coef[j], acc)
+            t0, t1, t2 = t1, t2, t0
+        fluid = p.kind[:n] == 0           # buffers keep their imposed values exactly
+        c = p.conc[k, :n]
+        fixed = p.kind[:n] > 0
+        lo = min(c[fluid].min(), c[fixed].min()) if fixed.any() else c[fluid].min()
+        hi = max(c[fluid].max(), c[fixed].max()) if fixed.any() else c[fluid].max()
+        new = acc[:n][fluid]
+        mass0 = None if model.open else float(np.dot(p.m[:n][fluid], c[fluid]))
+        c[fluid] = keep_bounds(new, p.m[:n][fluid], lo, hi, mass0)
+
+
+def keep_bounds(c, m, lo, hi, mass=None):
+    """The series' last 1e-12 (its truncation and round-off, which grows with the number
+    of terms) removed: C clipped to [lo, hi], the range of the data (exp(dt L) has no
+    negative entries, so the exact answer lies there), and then, where ``mass`` is given
+    (no open sections), sum m C restored to it by moving every C towards the bound on the
+    side of the defect in proportion to its room there, which keeps C inside [lo, hi]."""
+    np.clip(c, lo, hi, out=c)
+    if mass is None:
+        return c
+    defect = mass - float(np.dot(m, c))
+    room = (hi - c) if defect > 0.0 else (c - lo)
+    total = float(np.dot(m, room))
+    if total > 0.0:
+        c += (defect / total) * room
+    return c
+
+
+def operator_matrix(model, k):
+    """The n x n matrix of tracer k's diffusion operator at the current positions
+    (column j: the rate of the unit field at particle j, ghosts following), for checks on
+    small particle sets: exp(dt L) C is the exact frozen-position answer."""
+    p = model.p
+    n = p.n
+    dif = model.diffusion
+    out = np.zeros(p.capacity)
+    unit = np.zeros(p.capacity)
+    L = np.zeros((n, n))
+    for j in range(n):
+        unit[:] = 0.0
+        unit[j] = 1.0
+        dif._rate(model, k, unit, out, model.h_max)
+        L[:, j] = out[:n]
+    return L

@@ -17,11 +17,52 @@ from .kernels import dw_shape
 from .neighbours import CellGrid
 
 
-@njit(cache=True, nogil=True, parallel=True)
-def diffusion_rate(n, p, cells, conc, du, h_max, dcdt):
-    """Write DC/Dt of one tracer (concentration ``conc``, uniform ``du``) into ``dcdt``.
+@njit(cache=True, nogil=True, inline="always")
+def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_max):
+    """(sum_j a_ij (C_j - C_i), sum_j a_ij) over the neighbours of fluid particle i, with
+    a_ij = -(m_j / (rho_i rho_j)) (4 K_i K_j / (K_i + K_j)) F_ij >= 0 (dW/dr <= 0): the rate
+    and the diagonal of the operator. x_ij . grad_i W = r dW/dr in any dimension, so F_ij is
+    a scalar of r alone."""
+    pi = point(x, i)
+    hi = h[i]
+    rhoi = rho[i]
+    ki = rhoi * du
+    ci = conc[i]
+    s = 0.0
+    d = 0.0
+    radius = 2.0 * max(hi, h_max)
+    r0, r1 = row_range(grid, pi, radius)
+    for row in range(r0, r1 + 1):
+        c0, c1 = row_cells(grid, pi, radius, row)
+        for c in range(c0, c1 + 1):
+            if cell_gap(grid, pi, c) >= 2.0 * max(hi, hmax[c]):
+                continue
+            for idx in range(start[c], start[c] + count[c]):
+                j = order[idx]
+                if j == i:
+                    continue
+                r = distance(separation(pi, point(x, j)))
+                hij = 0.5 * (hi + h[j])
+                if r >= 2.0 * hij:
+                    continue
+                kj = rho[j] * du
+                eta = 0.01 * hij
+                inv_hij = 1.0 / hij
+                f = r * dw_shape(r * inv_hij) * gradient_norm(x, inv_hij) / (r * r + eta * eta)
+                w = m[j] / (rhoi * rho[j]) * (4.0 * ki * kj / (ki + kj))
+                s += w * (ci - conc[j]) * f
+                d -= w * f
+    return s, d
 
-    x_ij . grad_i W = r dW/dr in any dimension, so F_ij is a scalar of r alone."""
+
+@njit(cache=True, nogil=True, parallel=True)
+def diffusion_rate(n, p, cells, conc, du, h_max, dcdt, diagonal=False):
+    """Write DC/Dt of one tracer (concentration ``conc``, uniform ``du``) into ``dcdt``;
+    with ``diagonal``, write d_i = sum_j a_ij instead (the rate is sum_j a_ij (C_j - C_i)).
+
+    By Gershgorin every eigenvalue of the operator lies in [-2 max_i d_i, 0] (they are
+    real: m_i a_ij is symmetric), so 2 dt max_i d_i bounds the stiffness of a step of
+    length dt, and forward Euler is stable for dt <= 1 / max_i d_i."""
     # one field per statement: a parallel loop loses its writes to arrays taken from a
     # named tuple in one tuple assignment (numba 0.68)
     kind = p.kind
@@ -41,33 +82,8 @@ def diffusion_rate(n, p, cells, conc, du, h_max, dcdt):
             dcdt[i] = 0.0
             continue
         grid = CellGrid(lo, cw, shape)
-        pi = point(x, i)
-        hi = h[i]
-        rhoi = rho[i]
-        ki = rhoi * du
-        ci = conc[i]
-        s = 0.0
-        radius = 2.0 * max(hi, h_max)
-        r0, r1 = row_range(grid, pi, radius)
-        for row in range(r0, r1 + 1):
-            c0, c1 = row_cells(grid, pi, radius, row)
-            for c in range(c0, c1 + 1):
-                if cell_gap(grid, pi, c) >= 2.0 * max(hi, hmax[c]):
-                    continue
-                for idx in range(start[c], start[c] + count[c]):
-                    j = order[idx]
-                    if j == i:
-                        continue
-                    r = distance(separation(pi, point(x, j)))
-                    hij = 0.5 * (hi + h[j])
-                    if r >= 2.0 * hij:
-                        continue
-                    kj = rho[j] * du
-                    eta = 0.01 * hij
-                    inv_hij = 1.0 / hij
-                    f = r * dw_shape(r * inv_hij) * gradient_norm(x, inv_hij) / (r * r + eta * eta)
-                    s += m[j] / (rhoi * rho[j]) * (4.0 * ki * kj / (ki + kj)) * (ci - conc[j]) * f
-        dcdt[i] = s
+        s, d = _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_max)
+        dcdt[i] = d if diagonal else s
 
 
 def rkl2_stages(dt, dt_explicit):
@@ -102,3 +118,57 @@ def rkl2_stage(n, y_new, y1, y2, y0, ly1, ly0, mu, nu, mu_t, gamma_t, tau):
     for i in prange(n):
         y_new[i] = (mu * y1[i] + nu * y2[i] + (1.0 - mu - nu) * y0[i]
                     + mu_t * tau * ly1[i] + gamma_t * tau * ly0[i])
+
+
+def rkl2_stability(s, z):
+    """R_j(z), j = 0..s: the amplification of every RKL2 stage for dy/dt = (z / tau) y,
+    by the stage recurrence itself (numpy, for checking the coefficients). Meyer et al.
+    (2014): |R_j(z)| <= 1 on -4 / w1 <= ... , i.e. for z in [-(s^2 + s - 2) / 2, 0]."""
+    import numpy as np
+
+    z = np.asarray(z, float)
+    coef = rkl2_coefficients(s)
+    y0 = np.ones_like(z)
+    out = [y0, y0 + coef[0][2] * z]
+    for j in range(2, s + 1):
+        mu, nu, mu_t, gamma_t = coef[j - 1]
+        out.append(mu * out[-1] + nu * out[-2] + (1.0 - mu - nu) * y0
+                   + mu_t * z * out[-1] + gamma_t * z * y0)
+    return np.array(out)
+
+
+def chebyshev_coefficients(beta, tol=1e-12):
+    """Coefficients of exp(z) on [-beta, 0] in Chebyshev polynomials of y = 1 + 2 z / beta:
+
+        exp(z) = sum_k c_k T_k(y),  c_0 = e^(-beta/2) I_0(beta/2),  c_k = 2 e^(-beta/2) I_k(beta/2)
+
+    (the generating function of the modified Bessel functions; Tal-Ezer and Kosloff 1984),
+    truncated after the first K + 1 terms whose neglected tail sums to at most ``tol``
+    (|T_k| <= 1 there, so that bounds the error everywhere on the interval). They fall off
+    as exp(-k^2 / beta) once k > sqrt(beta): K is about sqrt(beta ln(1/tol)). The
+    coefficients are divided by their sum (the truncated series at z = 0), so the
+    polynomial is exactly 1 there: a uniform field, and the solute mass, are kept."""
+    import numpy as np
+    from scipy.special import ive
+
+    a = 0.5 * max(float(beta), 1e-300)
+    k_max = int(math.sqrt(2.0 * a * (math.log(1.0 / tol) + 10.0))) + 30
+    while True:
+        c = 2.0 * ive(np.arange(k_max + 1), a)
+        c[0] *= 0.5
+        tail = np.cumsum(c[::-1])[::-1]          # tail[k] = sum of c_j for j >= k
+        ok = np.nonzero(tail < tol)[0]
+        if ok.size:
+            c = c[:max(int(ok[0]), 2)]
+            return c / c.sum()
+        k_max *= 2
+
+
+@njit(cache=True, nogil=True, parallel=True)
+def chebyshev_stage(n, t_new, t1, t0, l1, p, q, a, c, acc):
+    """T_new = p (T_1 + a L(T_1)) - q T_0 (p, q = 1, 0 for T_1 = Y T_0, then 2, 1: the
+    three-term recurrence T_(k+1) = 2 Y T_k - T_(k-1) with Y = I + a L), and acc += c T_new."""
+    for i in prange(n):
+        t = p * (t1[i] + a * l1[i]) - q * t0[i]
+        t_new[i] = t
+        acc[i] += c * t
