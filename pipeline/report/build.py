@@ -69,6 +69,10 @@ def build_reports(profile="default", data_dir="data", out_dir="reports", *,
     peers_csv = copy_reference(data_dir)
     peers = load_peers(peers_csv)
     jobs = plan_jobs(spec, scenarios_dir)
+    from .runs import SKIPPED
+
+    for line in SKIPPED:
+        log(f"profile entry left out (optional): {line}")
     t_run = time.perf_counter()
     run_jobs(jobs, runs_dir, scheduler=scheduler, n_workers=n_workers, progress=progress,
              log=log)

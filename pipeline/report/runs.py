@@ -135,8 +135,15 @@ def _scenario_files(scenarios_dir) -> list[pathlib.Path]:
     return sorted(pathlib.Path(scenarios_dir).glob("*.toml"))
 
 
+#: What the last :func:`plan_jobs` left out of ``optional = true`` entries (a missing
+#: scenario file, case or sweep), one line each; the report build logs them.
+SKIPPED: list[str] = []
+
+
 def plan_jobs(profile, scenarios_dir="scenarios") -> list[Job]:
-    """The jobs of a profile (a name in :data:`PROFILES` or a profile dict)."""
+    """The jobs of a profile (a name in :data:`PROFILES` or a profile dict). A scenario
+    entry with ``optional = true`` whose file, case or sweep does not exist is left out
+    (listed in :data:`SKIPPED`) instead of failing the build."""
     from pipeline.scenario import load_scenario
 
     spec = PROFILES[profile] if isinstance(profile, str) else profile
@@ -146,12 +153,26 @@ def plan_jobs(profile, scenarios_dir="scenarios") -> list[Job]:
         scen = {p.stem: {"cases": "*", "sweeps": "*"} for p in _scenario_files(sdir)}
     jobs: list[Job] = []
     sweep_jobs: list[Job] = []
+    SKIPPED.clear()
     for stem, what in scen.items():
         path = sdir / f"{stem}.toml"
+        optional = bool(what.get("optional", False))
+        if optional and not path.is_file():
+            SKIPPED.append(f"{stem}: no scenario file {path}")
+            continue
         sf = load_scenario(path)
         cases = what.get("cases", {})
         if cases == "*":
             cases = {c: {} for c in sf.cases}
+        if optional:
+            SKIPPED.extend(f"{stem}: no case {c!r}" for c in cases if c not in sf.cases)
+            cases = {c: ov for c, ov in cases.items() if c in sf.cases}
+            sw = what.get("sweeps", {})
+            if isinstance(sw, dict):
+                SKIPPED.extend(f"{stem}: no sweep {n!r}" for n, v in sw.items()
+                               if "values" not in (v or {}) and n not in sf.sweeps)
+                what = {**what, "sweeps": {n: v for n, v in sw.items()
+                                           if "values" in (v or {}) or n in sf.sweeps}}
         for case, ov in cases.items():
             jobs.append(Job("case", sf.name, path, case, cases=[case], overrides=dict(ov or {}),
                             description=sf.cases[case].description))
