@@ -30,7 +30,8 @@ def compile_kernels():
         "numerics": {"dx": 0.5, "diffusion": "rkl2"},
         "output": {"times": [0.5], "grid_dx": 0.5},
     }
-    for spec in (walls, channel):
+    pool = {**walls, "name": "warmup_chebyshev", "bed": {}, "numerics": {"dx": 0.25, "diffusion": "chebyshev"}}
+    for spec in (walls, channel, pool):
         run_scene(Scene.model_validate(spec), progress=False)   # grid interpolation too
     return time.perf_counter() - t0
 

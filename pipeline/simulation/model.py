@@ -325,7 +325,8 @@ def build_model(scene):
         terms.append(TERM_ADVECTION)
     for k, name in enumerate(names):
         if du[k] > 0.0:
-            terms.append(f"{TERM_DIFFUSION}:{name}" + (":rkl2" if num.diffusion == "rkl2" else ""))
+            terms.append(f"{TERM_DIFFUSION}:{name}"
+                         + (f":{num.diffusion}" if num.diffusion != "explicit" else ""))
     if walls:
         terms.append(TERM_WALLS)
 

@@ -266,6 +266,7 @@ class Simulation:
         if self.model.open:
             d["boundary_warnings"] = [w for s in self.model.open.sections for w in s.warnings.values()]
         d["newton_max_iterations"] = int(self.model.newton_iterations)
-        d["rkl2_max_stages"] = int(self.model.diffusion.max_stages)
+        d["rkl2_max_stages"] = int(self.model.diffusion.max_stages)   # RKL2 stages or Chebyshev terms
+        d["diffusion_max_beta"] = float(getattr(self.model.diffusion, "max_beta", 0.0))
         d["wall_reflections"] = int(self.model.wall_reflections)
         d["t_final"] = self.time

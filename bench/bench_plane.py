@@ -1,0 +1,60 @@
+"""Speed of the solver in the plane: particle-steps per second of case 6 (2D dam break over
+the conical mound) on one and two threads, beside 5b in 1D.
+
+    .venv/bin/python bench/bench_plane.py [--dx 0.05] [--t-end 2.0] [--threads 1 2]
+
+Each run is a process of its own with NUMBA_NUM_THREADS set (kernels from numba's cache;
+a short warm-up run is not timed). Target (issue 8): >= 1e6 particle-steps/s on one core
+and >= 1.6x that on two.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+CHILD = r"""
+import json, sys, time
+from pipeline.scenario import load_scene
+from pipeline.simulation import Simulation
+path, case, dx, t_end = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
+warm = load_scene(path, case, [f"numerics.dx={4 * dx}", f"output.times=[{t_end / 10}]"])
+Simulation(warm, progress=False).run()
+scene = load_scene(path, case, [f"numerics.dx={dx}", f"output.times=[{t_end}]"])
+sim = Simulation(scene, progress=False)
+t0 = time.perf_counter()
+sim.run()
+wall = time.perf_counter() - t0
+d = sim.diagnostics
+print(json.dumps(dict(particles=sim.model.p.n, steps=d["steps"], wall_s=wall,
+                      pps=d["steps"] * sim.model.p.n / wall)))
+"""
+
+
+def _run(path, case, dx, t_end, threads, root):
+    env = {**os.environ, "NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": "1"}
+    out = subprocess.run([sys.executable, "-c", CHILD, path, case, str(dx), str(t_end)],
+                         env=env, cwd=root, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--dx", type=float, default=0.05)
+    ap.add_argument("--t-end", type=float, default=2.0)
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    args = ap.parse_args(argv)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    print(f"{'case':<22}{'threads':>8}{'particles':>11}{'steps':>8}{'wall (s)':>10}"
+          f"{'particle-steps/s':>18}")
+    rows = [("case 6 (2D)", "scenarios/case6_mound.toml", "du0", args.dx, args.t_end),
+            ("5b (1D)", "scenarios/case5_dambreak.toml", "wet_bed", 0.25, 50.0)]
+    for label, path, case, dx, t_end in rows:
+        for th in args.threads:
+            r = _run(path, case, dx, t_end, th, root)
+            print(f"{label + f', dx = {dx:g} m':<22}{th:>8d}{r['particles']:>11d}{r['steps']:>8d}"
+                  f"{r['wall_s']:>10.2f}{r['pps']:>18.3e}")
+
+
+if __name__ == "__main__":
+    main()
