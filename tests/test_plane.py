@@ -159,3 +159,24 @@ def test_rectangular_dam_break_converges_to_ritter():
     e1, e2 = _centre_l1(0.1), _centre_l1(0.05)
     assert e2 < 0.025
     assert e2 < 0.9 * e1                         # converging
+
+
+def test_case3_normal_flow_through_open_sections_carries_the_disk():
+    """Case 3 with Du = 0 at dx = 10 m: inflow and outflow sections across the channel keep
+    the normal flow (u = d^(2/3) S^(1/2) / n = 2.926 m/s at d = 5 m) uniform on the grid to
+    1 % (the issue's band) over [100, 900] m, and the disk's leading edge moves with it:
+    within one spacing of the exact edge, its mass unchanged, C in [0, 1]."""
+    from pipeline.compare import run_metrics
+
+    scene = load_scene("scenarios/case3_disk.toml", "du0",
+                       ["output.times=[50.0, 120.0, 200.0]"])
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        paths = run_to_files(scene, d, progress=False)
+        rec = run_metrics(paths["summary"].parent, scene)
+    for t in (50.0, 120.0, 200.0):
+        r = rec[t]
+        assert r["h_dev_grid"] < 0.01 and r["u_dev_grid"] < 0.01, r
+        assert abs(r["leading_edge_grid"] - r["leading_edge_exact"]) <= 10.0
+        assert r["mass_drift"] == pytest.approx(0.0, abs=1e-12)
+        assert r["c_min"] >= 0.0 and r["c_max"] <= 1.0

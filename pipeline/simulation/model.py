@@ -129,7 +129,7 @@ class Model:
         p.v[i] = v
         p.rho[i] = rho
         p.rho0[i] = rho
-        p.m[i] = rho * self.dx0
+        p.m[i] = rho * self.dx0 ** self.ndim
         p.h0[i] = self.scene.numerics.h_factor * self.dx0
         p.h[i] = p.h0[i]
         p.h_cap[i] = self.scene.numerics.h_max_factor * p.h0[i]
@@ -273,9 +273,6 @@ def build_model(scene):
     n = int(wet.sum())
     if n == 0:
         raise ValueError(f"scene {scene.name!r} has no water")
-    if dim == 2 and any(getattr(scene.domain, s) != "wall" for s in ("left", "right")):
-        raise ValueError(f"scene {scene.name!r}: open sections in 2D are not built yet "
-                         "(domain.left and domain.right must be walls)")
 
     # Bed and roughness: bottom particles only where they vary.
     dx_b = float(scene.dx_b)
@@ -291,7 +288,8 @@ def build_model(scene):
 
     h0 = num.h_factor * dx
     n_open = sum(getattr(scene.domain, side) in ("inflow", "outflow") for side in ("left", "right"))
-    cap = 2 * n + n * walls.ghosts_per_particle + 64 + 200 * n_open
+    across = 1 if dim == 1 else int(round(float(np.ptp(scene.domain.y)) / dx))
+    cap = 2 * n + n * walls.ghosts_per_particle + 64 + 200 * n_open * across
     p = Particles(n, cap, dim, len(names))
     p.ids[:n] = np.arange(n)
     if dim == 1:

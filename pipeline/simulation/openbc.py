@@ -23,7 +23,7 @@ import numpy as np
 
 from ..scenario import time_function
 from .initial import initial_tracer, initial_water
-from ..sph.line.sections import find_crossings, section_average, set_buffer_conc, set_buffer_state
+from ..sph.sections import find_crossings, section_average, set_buffer_conc, set_buffer_state
 
 CODES = {"left": 1, "right": 2}
 
@@ -165,23 +165,42 @@ class OpenBoundaries:
     def buffer_count(self):
         return sum(s.layers for s in self.sections)
 
+    def _rows(self, model):
+        """The y of each lattice row across a 2D section (None on a line)."""
+        if model.ndim == 1:
+            return [None]
+        y0, y1 = (float(v) for v in self.scene.domain.y)
+        dx = model.dx0
+        return list(y0 + (np.arange(int(round((y1 - y0) / dx))) + 0.5) * dx)
+
     def initial_buffers(self, model):
-        """Buffer particles at the initial state of the water next to each section."""
+        """Buffer particles at the initial state of the water next to each section (in a
+        plane, one row of particles across the section per layer)."""
         for s in self.sections:
             x_in = s.x_s + s.n_in * 0.5 * s.dx
-            depth, vel, wet = initial_water(self.scene, np.array([x_in]))
-            d0 = float(depth[0]) if wet[0] else 0.0
-            if d0 <= 0.0:
-                raise ValueError(f"open {s.side} section at x = {s.x_s} has no water next to it")
-            s.d_b, s.v_b = d0, float(vel[0])
-            if s.kind == "inflow":
-                s.c_b = s.tracer_values(0.0)
-            else:
-                s.c_b = np.array([float(initial_tracer(self.scene, k, np.array([x_in]))[0])
-                                  for k in model.tracer_names])
-            for k in range(s.layers):
-                xb = s.x_s - s.n_in * (k + 0.5) * s.dx
-                model.add_particle(xb, s.v_b, model.rho_w * d0, s.c_b, kind=s.code)
+            for y in self._rows(model):
+                ya = None if y is None else np.array([y])
+                depth, vel, wet = initial_water(self.scene, np.array([x_in]), ya)
+                d0 = float(depth[0]) if wet[0] else 0.0
+                if d0 <= 0.0:
+                    where = f"x = {s.x_s}" + ("" if y is None else f", y = {y:g}")
+                    raise ValueError(f"open {s.side} section at {where} has no water next to it")
+                v0 = float(np.ravel(vel[0])[0])            # the normal (x) component
+                s.d_b, s.v_b = d0, v0
+                if s.kind == "inflow":
+                    s.c_b = s.tracer_values(0.0)
+                else:
+                    s.c_b = np.array([float(initial_tracer(self.scene, k, np.array([x_in]), ya)[0])
+                                      for k in model.tracer_names])
+                for k in range(s.layers):
+                    xb = s.x_s - s.n_in * (k + 0.5) * s.dx
+                    pos = xb if y is None else (xb, y)
+                    model.add_particle(pos, self._vel(model, s.v_b), model.rho_w * d0, s.c_b,
+                                       kind=s.code)
+
+    @staticmethod
+    def _vel(model, v_b):
+        return v_b if model.ndim == 1 else (v_b, 0.0)
 
     def update(self, model, t):
         """Particles crossing sections, spawning and removal, then the boundary states."""
@@ -212,8 +231,10 @@ class OpenBoundaries:
                 s.solute_in += p.m[i] * p.conc[:, i] / model.rho_w
                 s.water_in += p.m[i] / model.rho_w
                 if s.kind == "inflow":
-                    model.add_particle(p.x[i] - s.n_in * s.layers * s.dx, s.v_b,
-                                       model.rho_w * s.d_b, s.c_b, kind=s.code)
+                    back = s.n_in * s.layers * s.dx
+                    pos = p.x[i] - back if model.ndim == 1 else (p.x[i, 0] - back, p.x[i, 1])
+                    model.add_particle(pos, self._vel(model, s.v_b), model.rho_w * s.d_b, s.c_b,
+                                       kind=s.code)
             for i in past[:n_past]:                       # past the outer edge of the zone
                 model.deactivate(i)
         model.compact_if_needed()

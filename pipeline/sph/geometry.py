@@ -36,9 +36,11 @@ def _stub(name):
 
 
 _NAMES = ("dim point zero separation distance dot axpy quotient unit store add_to speed finite "
+          "along_x set_along_x "
           "kernel_norm gradient_norm smoothing_length cell_index row_range row_cells "
           "cell_gap").split()
 (dim, point, zero, separation, distance, dot, axpy, quotient, unit, store, add_to, speed, finite,
+ along_x, set_along_x,
  kernel_norm, gradient_norm, smoothing_length, cell_index, row_range, row_cells,
  cell_gap) = (_stub(n) for n in _NAMES)
 
@@ -177,6 +179,29 @@ def _finite(v, i):
         return lambda v, i: math.isfinite(v[i, 0]) and math.isfinite(v[i, 1])
     if _line(v):
         return lambda v, i: math.isfinite(v[i])
+
+
+@overload(along_x, inline="always")
+def _along_x(a, i):
+    """The x component of a_i (a position or a velocity)."""
+    if _plane(a):
+        return lambda a, i: a[i, 0]
+    if _line(a):
+        return lambda a, i: a[i]
+
+
+@overload(set_along_x, inline="always")
+def _set_along_x(a, i, val):
+    """a_i = (val, 0): a vector along x."""
+    if _plane(a):
+        def impl(a, i, val):
+            a[i, 0] = val
+            a[i, 1] = 0.0
+        return impl
+    if _line(a):
+        def impl(a, i, val):
+            a[i] = val
+        return impl
 
 
 @overload(kernel_norm, inline="always")

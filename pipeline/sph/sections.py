@@ -1,11 +1,15 @@
-"""Open boundaries on a line: point sections (paper eqs. 35-37, after Vacondio et al. 2012; MODEL.md section 7).
+"""Open sections across the domain at x = x_o (paper eqs. 35-37, after Vacondio et al. 2012;
+MODEL.md section 7): a point of a line, a straight section across the width of a plane.
 
-The inner state at a section x_o is the Shepard-normalised SPH average of the fluid
-particles near it, K_o = sum_f V_f K_f W(x_o - x_f, h_o) / sum_f V_f W(x_o - x_f, h_o).
+The inner state at a section is the Shepard-normalised SPH average of the fluid particles
+near it, K_o = sum_f V_f K_f w(|x_f - x_o| / h_o) / sum_f V_f w(|x_f - x_o| / h_o), over
+the distance to the section (across the whole section in a plane: the state is one per
+section, and the velocity is its normal (x) component).
 """
 from numba import njit
 
-from ..kernels import w_shape
+from .geometry import along_x, set_along_x, smoothing_length
+from .kernels import w_shape
 
 
 @njit(cache=True, nogil=True)
@@ -17,13 +21,13 @@ def section_average(n, p, x_o, h_o):
     for i in range(n):
         if p.kind[i] != 0:
             continue
-        r = abs(p.x[i] - x_o)
+        r = abs(along_x(p.x, i) - x_o)
         if r >= 2.0 * h_o:
             continue
         wv = p.m[i] / p.rho[i] * w_shape(r / h_o) / h_o
         sw += wv
         sd += wv * p.rho[i]
-        su += wv * p.v[i]
+        su += wv * along_x(p.v, i)
     if sw == 0.0:
         return 0.0, 0.0, 0.0
     return sd / sw, su / sw, sw
@@ -31,13 +35,14 @@ def section_average(n, p, x_o, h_o):
 
 @njit(cache=True, nogil=True)
 def set_buffer_state(n, p, code, v_b, rho_b):
-    """Buffer particles of section ``code`` move with the boundary velocity and carry the
-    boundary depth: v = v_B, rho = rho_w d_B, h = h0 rho0 / rho, beta = 1."""
+    """Buffer particles of section ``code`` move with the boundary velocity (normal to the
+    section) and carry the boundary depth: v = v_B, rho = rho_w d_B,
+    h = h0 (rho0 / rho)^(1/d_m), beta = 1."""
     for i in range(n):
         if p.kind[i] == code:
-            p.v[i] = v_b
+            set_along_x(p.v, i, v_b)
             p.rho[i] = rho_b
-            p.h[i] = p.h0[i] * p.rho0[i] / rho_b
+            p.h[i] = smoothing_length(p.x, p.h0[i], p.rho0[i], rho_b)
             p.beta[i] = 1.0
 
 
@@ -51,7 +56,7 @@ def find_crossings(n, p, x_s, n_in, code, zone, gone, entered, past):
     npast = 0
     for i in range(n):
         k = p.kind[i]
-        rel = (p.x[i] - x_s) * n_in
+        rel = (along_x(p.x, i) - x_s) * n_in
         if k == 0:
             if rel < 0.0 and ng < gone.shape[0]:
                 gone[ng] = i
