@@ -2,8 +2,9 @@
 
 ``load_scenario(path)`` reads a whole file (every case validated, every sweep expanded
 and validated), ``load_scene(path, case, overrides)`` one case, ``expand_sweep`` lists a
-sweep's runs. A boundary time series may come from a CSV file next to the scenario; its
-data (not its file name) become a table of the scene. Every problem becomes one
+sweep's runs. A boundary time series may come from a CSV file next to the scenario, and a
+2D field from a gridded (CF netCDF) file; their data (not their file names) become a table
+of the scene. Every problem becomes one
 :class:`~pipeline.scenario.errors.ScenarioError` whose message has one line per problem:
 ``FILE: case 'NAME': KEY.PATH = VALUE: what was expected``. All of it happens before
 anything runs.
@@ -25,6 +26,7 @@ from .errors import ScenarioError, format_value
 from .messages import error_lines, raise_lines
 from .model import Scene
 from .overrides import Overrides, parse_overrides
+from .raster import read_grid_files
 from .sweep import Sweep
 
 __all__ = [
@@ -231,6 +233,8 @@ def _build(parsed: _Parsed, name: str, overrides: Overrides = None,
     except _ov.OverrideError as exc:
         raise_lines([f"{prefix}{exc}"], parsed.label)
     raw = _read_csv_series(raw, Path(parsed.path).parent, prefix, parsed.label)
+    raw, lines = read_grid_files(raw, Path(parsed.path).parent, prefix)
+    raise_lines(lines, parsed.label)
     paths = [_ov.parse_path(k) for k in done]
     scene = Scene.validated(raw, prefix, parsed.label, parsed.cases[name], parsed.defaults,
                             paths)

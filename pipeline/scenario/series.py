@@ -15,10 +15,11 @@ axis:
 :meth:`Series.at` on arrays (numexpr for formulas) and by :meth:`Series.scalar` as a fast
 closure of one float (for values looked up every time step).
 
-Growing a dimension adds a subclass, not an evaluator: a pair of axes ``("x", "y")`` is a
-subclass whose table form is a grid (``{x = [...], y = [...], value = [[...]]}``, with its
-own ``interp``), and a terrain raster read from a file becomes that grid form when the
-file is loaded, the way a CSV time series becomes a :class:`TimeTable`.
+In a 2D scene a field may also be a grid table ``{x = [...], y = [...], value = [[...]]}``
+(:class:`~pipeline.scenario.raster.GridTable`: bilinear, its own ``interp``); a gridded
+file ``{file = "terrain.nc", variable = "b"}`` becomes that grid form when the scenario is
+loaded, the way a CSV time series becomes a :class:`TimeTable`. A grid in a 1D scene is an
+error naming the key.
 """
 from functools import lru_cache
 from typing import Annotated, Any, Callable, ClassVar, Optional, Union
@@ -38,6 +39,7 @@ from pydantic import (
 )
 
 from .errors import FormulaError, SceneIssues
+from .raster import NEEDS_2D, GridTable, is_grid_spec
 from .formula import (
     TIME_VARIABLES,
     VARIABLES,
@@ -53,6 +55,7 @@ __all__ = [
     "Finite",
     "Table",
     "TimeTable",
+    "GridTable",
     "FieldSpec",
     "TimeSpec",
     "Series",
@@ -64,7 +67,7 @@ __all__ = [
 ]
 
 #: The tags of the three forms (pydantic puts them in error locations; the loader drops them).
-SPEC_TAGS = ("<number>", "<formula>", "<table>")
+SPEC_TAGS = ("<number>", "<formula>", "<table>", "<grid>")
 #: Points at which a series is checked over an interval where it is used.
 SAMPLES = 1025
 
@@ -121,8 +124,9 @@ class TimeTable(_Table):
     value: _Points
 
 
-def _spec_type(table: type[_Table], variables: frozenset[str]):
-    """The pydantic type of a spec along ``table.axis``: number | formula | table."""
+def _spec_type(table: type[_Table], variables: frozenset[str], grid: bool = False):
+    """The pydantic type of a spec along ``table.axis``: number | formula | table (| a grid
+    table in the plane, for fields)."""
     a = table.axis
 
     def check(v: str) -> str:
@@ -136,21 +140,26 @@ def _spec_type(table: type[_Table], variables: frozenset[str]):
             return "<number>"
         if isinstance(v, str):
             return "<formula>"
+        if grid and is_grid_spec(v):
+            return "<grid>"
         if isinstance(v, (dict, table)):
             return "<table>"
         return None
 
+    forms = [Annotated[Finite, Tag("<number>")],
+             Annotated[Annotated[str, Strict(), AfterValidator(check)], Tag("<formula>")],
+             Annotated[table, Tag("<table>")]]
+    also = ""
+    if grid:
+        forms.append(Annotated[GridTable, Tag("<grid>")])
+        also = " (in 2D: or a grid table {x = [...], y = [...], value = [[...]]})"
     return Annotated[
-        Union[
-            Annotated[Finite, Tag("<number>")],
-            Annotated[Annotated[str, Strict(), AfterValidator(check)], Tag("<formula>")],
-            Annotated[table, Tag("<table>")],
-        ],
+        Union[tuple(forms)],
         Discriminator(
             tag,
             custom_error_type=f"series_{a}",
             custom_error_message=(f"Input should be a number, a formula string in {a}, or a "
-                                  f"table {{{a} = [...], value = [...]}}"),
+                                  f"table {{{a} = [...], value = [...]}}{also}"),
         ),
     ]
 
@@ -178,7 +187,7 @@ class Series(RootModel):
         is validated; raises :class:`FormulaError`."""
         if isinstance(spec, cls):
             return spec
-        if isinstance(spec, (str, _Table)):  # formulas are checked once, then cached
+        if isinstance(spec, (str, _Table, GridTable)):  # checked once, then cached
             return _cached_of(cls, spec)
         return cls._validate_spec(spec)
 
@@ -208,9 +217,11 @@ class Series(RootModel):
     # ---- what it is ------------------------------------------------------------------
     @property
     def kind(self) -> str:
-        """``"number"``, ``"formula"`` or ``"table"``."""
+        """``"number"``, ``"formula"``, ``"table"`` or ``"grid"`` (a table in the plane)."""
         if isinstance(self.root, str):
             return "formula"
+        if isinstance(self.root, GridTable):
+            return "grid"
         return "table" if isinstance(self.root, BaseModel) else "number"
 
     @property
@@ -223,7 +234,7 @@ class Series(RootModel):
         ``5e-1 * x``), JSON-ready."""
         if self.kind == "formula":
             return canonical_formula(self.root, self.variables)
-        return self.model_dump(mode="json")
+        return self.model_dump(mode="json", exclude_none=self.kind == "grid")
 
     def names(self) -> frozenset[str]:
         """Variables, constants and functions a formula uses (empty for other forms)."""
@@ -239,6 +250,10 @@ class Series(RootModel):
             return np.full(first.shape, float(self.root), dtype=np.float64)
         if self.kind == "table":
             return np.asarray(self.root.interp(first), dtype=np.float64)
+        if self.kind == "grid":
+            if len(coords) < 2 or coords[1] is None:
+                raise FormulaError(NEEDS_2D)
+            return self.root.interp(first, coords[1])
         env = {name: (first if i == 0 else np.broadcast_to(np.asarray(c, np.float64), first.shape))
                for i, (name, c) in enumerate(zip(self._order(), coords)) if c is not None}
         return evaluate_formula(self.root, env, first.shape, self.variables)
@@ -254,6 +269,8 @@ class Series(RootModel):
             return lambda v: c
         if self.kind == "table":
             return self.root.scalar()
+        if self.kind == "grid":
+            raise FormulaError("a grid table is a field in (x, y), not a series along one axis")
         return scalar_formula(self.root, self.axis[0], self.variables)
 
     def problems_over(self, a: float, b: float, minimum: Optional[float] = None,
@@ -262,6 +279,12 @@ class Series(RootModel):
         table must cover it, the values must be finite (and ``>= minimum``). Returns
         ``(loc, value, message)`` problems, ``loc`` relative to the series."""
         v = self.axis[0]
+        if self.kind == "grid":
+            if y is None:
+                return [((), ..., NEEDS_2D)]
+            out = self.root.covers((a, b), tuple(y))
+            if out:
+                return out
         if self.kind == "table":
             p = self.root.points
             if p[0] > a or p[-1] < b:
@@ -275,6 +298,9 @@ class Series(RootModel):
             else:
                 gx, gy = np.meshgrid(np.linspace(a, b, 65), np.linspace(y[0], y[1], 65))
                 gx, gy = gx.ravel(), gy.ravel()
+                if self.kind == "grid":  # its extremes are at nodes
+                    nx_, ny_ = self.root.nodes_in((a, b), tuple(y))
+                    gx, gy = np.concatenate([gx, nx_]), np.concatenate([gy, ny_])
                 vals = self.at(gx, gy)
                 at = lambda i: f"(x, y) = ({float(gx[i])!r}, {float(gy[i])!r})"  # noqa: E731
                 where += f" x [{y[0]!r}, {y[1]!r}]"
@@ -298,14 +324,14 @@ def _cached_of(cls: type[Series], spec: Any) -> Series:
 
 
 #: A spatial field spec as a scene holds it: a number, a formula in x (y for 2D), a table.
-FieldSpec = _spec_type(Table, VARIABLES)
+FieldSpec = _spec_type(Table, VARIABLES, grid=True)
 #: A time series spec as a scene holds it: a number, a formula in t, a table {t, value}.
 TimeSpec = _spec_type(TimeTable, TIME_VARIABLES)
 
 
 class SeriesX(Series):
-    """A spatial field along ``x`` (m): number, formula in ``x`` (``y`` is for 2D scenes)
-    or :class:`Table`."""
+    """A spatial field along ``x`` (m): number, formula in ``x`` (``y`` is for 2D scenes),
+    :class:`Table`, or in 2D a :class:`~pipeline.scenario.raster.GridTable`."""
 
     axis = ("x",)
     variables = VARIABLES
