@@ -160,6 +160,12 @@ def test_file_form_reads_into_the_grid_and_keys_by_content(tmp_path):
     assert isinstance(a.bed.elevation, GridTable) and a.bed.elevation == inline.bed.elevation
     assert a.key() == b.key() == inline.key()
     assert "a.nc" not in a.canonical_json()
+    rows = ",\n".join("  [" + ", ".join(repr(float(v)) for v in r) + "]" for r in grid()["value"])
+    table = TOML.replace("elevation = ELEVATION\n", "[case.bed.elevation]\n"
+                         f"x = {GX!r}\ny = {GY!r}\nvalue = [\n{rows},\n]\n")
+    (tmp_path / "table").mkdir()
+    (tmp_path / "table" / "s.toml").write_text(table)
+    assert load_scene(tmp_path / "table" / "s.toml").key() == a.key()
     changed = plane(*np.meshgrid(GX, GY))
     changed[1, 2] += 1e-3
     write_nc(tmp_path / "a.nc", values=changed)
@@ -235,3 +241,18 @@ def test_make_mound_writes_a_readable_terrain(tmp_path):
     g = SeriesX.of(read_grid(path, "b"))
     assert g.kind == "grid" and float(g.at(12.0, 2.5)) == pytest.approx(1.0)
     assert float(g.at(2.0, 1.0)) == 0.0
+
+
+def test_water_and_tracer_fields_take_grids_too():
+    from pipeline.scenario import initial_tracer, initial_water
+
+    surface = grid(lambda x, y: 1.0 + 0.0 * x + 0.01 * y)
+    conc = grid(lambda x, y: 0.5 + 0.1 * x + 0.0 * y)
+    s = Scene.model_validate({
+        **box(grid()).model_dump(exclude_none=True),
+        "water": [{"x": [0.0, 2.0], "surface": surface}],
+        "tracer": {"C": {"initial": [{"x": [0.0, 2.0], "value": conc}]}}})
+    x, y = np.array([0.25, 1.0, 1.75]), np.array([0.1, 0.5, 0.9])
+    depth, _, wet = initial_water(s, x, y)
+    np.testing.assert_allclose(depth, 1.0 + 0.01 * y - plane(x, y), atol=1e-14)
+    np.testing.assert_allclose(initial_tracer(s, "C", x, y), 0.5 + 0.1 * x, atol=1e-14)
