@@ -81,7 +81,7 @@ def _solve(p, sc, cells, n, d):
     cell_max_h(n, p.h, cells)
     pair_coefficients(n, p, sc, G, RHO_W)
     gather_pair_fields(n, cells.order, p, sc)
-    internal_acceleration(n, p, sc, cells, G, RHO_W, 0.01, True, float(p.h[:n].max()))
+    internal_acceleration(n, p, sc, cells, G, RHO_W, 0.01, True)
     return s
 
 
@@ -139,7 +139,7 @@ def test_diffusion_rate_equals_the_formula_and_conserves_solute(d):
     _solve(p, sc, cells, n, d)
     du = 2.0
     dcdt = np.zeros(n)
-    diffusion_rate(n, p, cells, p.conc[0], du, float(p.h.max()), dcdt)
+    diffusion_rate(n, p, cells, p.conc[0], du, dcdt)
     _, r = _pairs(p.x, d)
     h, rho, m, c = p.h, p.rho, p.m, p.conc[0]
     hij = 0.5 * (h[:, None] + h[None, :])

@@ -170,7 +170,7 @@ def explicit_plane(model, t):
     steps = int(np.ceil(t / dt_max))
     for _ in range(steps):
         for _half in range(2):
-            d.rates(model, model.h_max)
+            d.rates(model)
             d.kick(model, t / steps)
     return steps
 

@@ -64,10 +64,10 @@ class Diffusion:
         """The Du that limits the time step (0 when super-time-stepped)."""
         return float(self.du.max()) if self.explicit and self.du.size else 0.0
 
-    def _rate(self, model, k, conc, out, h_max):
+    def _rate(self, model, k, conc, out):
         p = model.p
         sync_ghost_field(p.n, p.ng, p.src, conc)
-        diffusion_rate(p.n, p.state, model.cells, conc, self.du[k], h_max, out)
+        diffusion_rate(p.n, p.state, model.cells, conc, self.du[k], out)
 
     def diffusion_number(self, model, k, dt):
         """beta = 2 dt max_i d_i of tracer k at the current positions (the spectrum of
@@ -75,17 +75,17 @@ class Diffusion:
         p = model.p
         n = p.n
         d = self.work["ly0"]
-        diffusion_rate(n, p.state, model.cells, p.conc[k], self.du[k], model.h_max, d, True)
+        diffusion_rate(n, p.state, model.cells, p.conc[k], self.du[k], d, True)
         return 2.0 * dt * float(d[:n].max()) if n else 0.0
 
-    def rates(self, model, h_max):
+    def rates(self, model):
         """DC/Dt of every diffusing tracer at the current positions (explicit scheme)."""
         if not self.explicit:
             return
         p = model.p
         for k in range(self.du.size):
             if self.du[k] > 0.0:
-                self._rate(model, k, p.conc[k], p.dcdt[k], h_max)
+                self._rate(model, k, p.conc[k], p.dcdt[k])
 
     def kick(self, model, dt):
         """C += dt/2 DC/Dt (explicit scheme)."""
@@ -126,7 +126,6 @@ class Diffusion:
     def _rkl2(self, model, k, dt, beta):
         p = model.p
         n = p.n
-        h_max = model.h_max
         h_min = float(p.h[:n].min())
         du = self.du[k]
         # dt / (dt of forward Euler's bound) = beta / 2; s^2 + s - 2 >= 2 beta
@@ -138,14 +137,14 @@ class Diffusion:
         y0 = w["y0"]
         y0[:] = p.conc[k]
         ly0 = w["ly0"]
-        self._rate(model, k, y0, ly0, h_max)
+        self._rate(model, k, y0, ly0)
         y2, y1, yn, ly1 = w["y2"], w["y1"], w["yn"], w["ly1"]
         y2[:] = y0
         coef = rkl2_coefficients(s)
         rkl2_stage(n, y1, y0, y0, y0, ly0, ly0, 0.0, 0.0, coef[0][2], 0.0, dt)
         for j in range(2, s + 1):
             mu, nu, mu_t, gamma_t = coef[j - 1]
-            self._rate(model, k, y1, ly1, h_max)
+            self._rate(model, k, y1, ly1)
             rkl2_stage(n, yn, y1, y2, y0, ly1, ly0, mu, nu, mu_t, gamma_t, dt)
             y2, y1, yn = y1, yn, y2
         p.conc[k, :n] = y1[:n]
@@ -156,7 +155,6 @@ class Diffusion:
         n = p.n
         if beta <= 0.0:
             return
-        h_max = model.h_max
         coef = chebyshev_coefficients(beta, self.tol)
         self.max_stages = max(self.max_stages, coef.size - 1)
         a = 2.0 * dt / beta
@@ -164,10 +162,10 @@ class Diffusion:
         t0, t1, t2, acc, lt = w["y0"], w["y1"], w["y2"], w["yn"], w["ly1"]
         t0[:] = p.conc[k]
         acc[:n] = coef[0] * t0[:n]
-        self._rate(model, k, t0, lt, h_max)
+        self._rate(model, k, t0, lt)
         chebyshev_stage(n, t1, t0, t0, lt, 1.0, 0.0, a, coef[1], acc)
         for j in range(2, coef.size):
-            self._rate(model, k, t1, lt, h_max)
+            self._rate(model, k, t1, lt)
             chebyshev_stage(n, t2, t1, t0, lt, 2.0, 1.0, a, coef[j], acc)
             t0, t1, t2 = t1, t2, t0
         fluid = p.kind[:n] == 0           # buffers keep their imposed values exactly
@@ -210,6 +208,6 @@ def operator_matrix(model, k):
     for j in range(n):
         unit[:] = 0.0
         unit[j] = 1.0
-        dif._rate(model, k, unit, out, model.h_max)
+        dif._rate(model, k, unit, out)
         L[:, j] = out[:n]
     return L

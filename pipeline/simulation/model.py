@@ -90,10 +90,6 @@ class Model:
         n = self.p.n
         return float(self.p.m[:n][self.fluid()].sum() / self.rho_w)
 
-    @property
-    def h_max(self):
-        return float(self.p.h[: self.p.n + self.p.ng].max())
-
     # ---- particle storage: keep capacity, compact when needed ---------------------
     @property
     def capacity(self):
@@ -184,14 +180,13 @@ class Model:
                 raise RuntimeError("ghost particle storage exhausted")
             self.wall_reflections += reflected
             p.ng = ng
-        it, h_max = pair_pass(n, p.ng, st, sc, self.cells, self.g, self.rho_w, self.eta_visc,
-                              self.use_viscosity, self.newton_tol, self.newton_max_iter,
-                              self.lattice_sum)
+        it = pair_pass(n, p.ng, st, sc, self.cells, self.g, self.rho_w, self.eta_visc,
+                       self.use_viscosity, self.newton_tol, self.newton_max_iter, self.lattice_sum)
         self.newton_iterations = max(self.newton_iterations, it)
         if self.use_bed:
             (bed_at_particles if self.ndim == 1 else bed_at_particles_plane)(n, st, self.bottom)
             add_bed_slope(n, st, sc.acc, self.g)
-        self.diffusion.rates(self, h_max)
+        self.diffusion.rates(self)
 
     def half_kick(self, dt):
         """v += dt/2 a (with implicit friction where the scene has any); C += dt/2 DC/Dt."""

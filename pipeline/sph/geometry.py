@@ -36,11 +36,11 @@ def _stub(name):
 
 
 _NAMES = ("dim point zero separation distance dot axpy quotient unit store add_to speed finite "
-          "along_x set_along_x "
+          "along_x set_along_x dilate_max "
           "kernel_norm gradient_norm smoothing_length cell_index row_range row_cells "
           "cell_gap").split()
 (dim, point, zero, separation, distance, dot, axpy, quotient, unit, store, add_to, speed, finite,
- along_x, set_along_x,
+ along_x, set_along_x, dilate_max,
  kernel_norm, gradient_norm, smoothing_length, cell_index, row_range, row_cells,
  cell_gap) = (_stub(n) for n in _NAMES)
 
@@ -334,3 +334,42 @@ def _cell_gap(grid, p, c):
             return math.sqrt(gx * gx + gy * gy)
         return impl
     return lambda grid, p, c: _axis_gap(p, c, grid.lo[0], grid.cw, grid.shape[0])
+
+
+@overload(dilate_max)
+def _dilate_max(grid, hmax, reach):
+    """reach[c] = the largest h of any particle whose support (2 h) can reach cell c: each
+    cell's hmax spread over the cells within 2 hmax of it (a box of cells). A pair loop
+    searching 2 max(h_i, reach[cell of i]) around i finds every j with r < 2 max(h_i, h_j),
+    without the domain-wide largest h."""
+    if grid.types[2].count == 1:
+        def impl(grid, hmax, reach):
+            nc = grid.shape[0]
+            reach[:] = 0.0
+            for c in range(nc):
+                hc = hmax[c]
+                if hc <= 0.0:
+                    continue
+                k = int(math.ceil(2.0 * hc / grid.cw)) + 1
+                for d in range(max(0, c - k), min(nc, c + k + 1)):
+                    if hc > reach[d]:
+                        reach[d] = hc
+        return impl
+
+    def impl(grid, hmax, reach):
+        nx = grid.shape[0]
+        ny = grid.shape[1]
+        reach[:] = 0.0
+        for c in range(nx * ny):
+            hc = hmax[c]
+            if hc <= 0.0:
+                continue
+            cy = c // nx
+            cx = c - cy * nx
+            k = int(math.ceil(2.0 * hc / grid.cw)) + 1
+            for dy in range(max(0, cy - k), min(ny, cy + k + 1)):
+                for dx in range(max(0, cx - k), min(nx, cx + k + 1)):
+                    d = dy * nx + dx
+                    if hc > reach[d]:
+                        reach[d] = hc
+    return impl

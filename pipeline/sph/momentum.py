@@ -55,7 +55,7 @@ def gather_pair_fields(n_all, order, p, sc):
 
 
 @njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
-def internal_acceleration(n, p, sc, cells, g, rho_w, eta, viscosity, h_max):
+def internal_acceleration(n, p, sc, cells, g, rho_w, eta, viscosity):
     """Write the pressure (+ viscosity) acceleration of fluid particles 0..n-1 into
     ``sc.acc``.
 
@@ -87,6 +87,8 @@ def internal_acceleration(n, p, sc, cells, g, rho_w, eta, viscosity, h_max):
     start = cells.start
     count = cells.count
     hmax = cells.hmax
+    reach = cells.reach
+    cell_of = cells.cell_of
     lo = cells.grid.lo
     cw = cells.grid.cw
     shape = cells.grid.shape
@@ -106,7 +108,7 @@ def internal_acceleration(n, p, sc, cells, g, rho_w, eta, viscosity, h_max):
         csi = csnd[i]
         a = zero(x)
         dr = 0.0
-        radius = 2.0 * max(hi, h_max)
+        radius = 2.0 * max(hi, reach[cell_of[i]])
         r0, r1 = row_range(grid, pi, radius)
         for row in range(r0, r1 + 1):
             c0, c1 = row_cells(grid, pi, radius, row)

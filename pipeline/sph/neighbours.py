@@ -13,19 +13,20 @@ Bundles (named tuples, which numba passes and caches as one argument):
 ``CellGrid(lo, cw, shape)``
     lower corner (tuple of d_m floats), cell width, cells per axis (tuple of d_m ints);
     tuples, not arrays, so the pair loops keep them in registers.
-``Cells(grid, cell_of, start, count, order, hmax)``
+``Cells(grid, cell_of, start, count, order, hmax, reach)``
     the grid and the list: each particle's cell, each cell's first slot and count in
-    ``order`` (particle indices in cell order) and its largest smoothing length.
+    ``order`` (particle indices in cell order), its largest smoothing length and the
+    largest smoothing length of any particle that can reach it (``cell_max_h``).
 """
 from collections import namedtuple
 
 import numpy as np
 from numba import njit
 
-from .geometry import cell_index, point
+from .geometry import cell_index, dilate_max, point
 
 CellGrid = namedtuple("CellGrid", "lo cw shape")
-Cells = namedtuple("Cells", "grid cell_of start count order hmax")
+Cells = namedtuple("Cells", "grid cell_of start count order hmax reach")
 
 
 def make_cells(lo, cw, shape, capacity):
@@ -35,7 +36,8 @@ def make_cells(lo, cw, shape, capacity):
     ncell = int(np.prod(shape))
     grid = CellGrid(lo, float(cw), shape)
     return Cells(grid, np.zeros(capacity, np.int64), np.zeros(ncell, np.int64),
-                 np.zeros(ncell, np.int64), np.zeros(capacity, np.int64), np.zeros(ncell))
+                 np.zeros(ncell, np.int64), np.zeros(capacity, np.int64), np.zeros(ncell),
+                 np.zeros(ncell))
 
 
 def resize_cells(cells, capacity):
@@ -68,7 +70,9 @@ def build_cells(x, n, cells):
 
 @njit(cache=True, nogil=True)
 def cell_max_h(n, h, cells):
-    """Largest smoothing length in each cell (lets pair loops skip cells out of reach)."""
+    """Largest smoothing length in each cell, and of any particle that can reach each cell
+    (``geometry.dilate_max``): pair loops search 2 max(h_i, reach) and skip cells out of
+    reach of both h_i and the cell's largest h."""
     hmax = cells.hmax
     for c in range(hmax.shape[0]):
         hmax[c] = 0.0
@@ -76,6 +80,7 @@ def cell_max_h(n, h, cells):
         c = cells.cell_of[i]
         if h[i] > hmax[c]:
             hmax[c] = h[i]
+    dilate_max(cells.grid, hmax, cells.reach)
 
 
 @njit(cache=True, nogil=True)

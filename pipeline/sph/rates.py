@@ -21,11 +21,7 @@ def pair_pass(n, ng, p, sc, cells, g, rho_w, eta, viscosity, tol, max_iter, latt
     it = summation_density(n, p, sc, cells, tol, max_iter, lattice_sum)
     sync_ghosts(n, ng, p, sc)
     cell_max_h(n_all, p.h, cells)
-    h_max = 0.0
-    for i in range(n_all):
-        if p.h[i] > h_max:
-            h_max = p.h[i]
     pair_coefficients(n_all, p, sc, g, rho_w)
     gather_pair_fields(n_all, cells.order, p, sc)
-    internal_acceleration(n, p, sc, cells, g, rho_w, eta, viscosity, h_max)
-    return it, h_max
+    internal_acceleration(n, p, sc, cells, g, rho_w, eta, viscosity)
+    return it

@@ -18,7 +18,7 @@ from .neighbours import CellGrid
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_max):
+def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_reach):
     """(sum_j a_ij (C_j - C_i), sum_j a_ij) over the neighbours of fluid particle i, with
     a_ij = -(m_j / (rho_i rho_j)) (4 K_i K_j / (K_i + K_j)) F_ij >= 0 (dW/dr <= 0): the rate
     and the diagonal of the operator. x_ij . grad_i W = r dW/dr in any dimension, so F_ij is
@@ -30,7 +30,7 @@ def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_max
     ci = conc[i]
     s = 0.0
     d = 0.0
-    radius = 2.0 * max(hi, h_max)
+    radius = 2.0 * max(hi, h_reach)
     r0, r1 = row_range(grid, pi, radius)
     for row in range(r0, r1 + 1):
         c0, c1 = row_cells(grid, pi, radius, row)
@@ -56,7 +56,7 @@ def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_max
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def diffusion_rate(n, p, cells, conc, du, h_max, dcdt, diagonal=False):
+def diffusion_rate(n, p, cells, conc, du, dcdt, diagonal=False):
     """Write DC/Dt of one tracer (concentration ``conc``, uniform ``du``) into ``dcdt``;
     with ``diagonal``, write d_i = sum_j a_ij instead (the rate is sum_j a_ij (C_j - C_i)).
 
@@ -74,6 +74,8 @@ def diffusion_rate(n, p, cells, conc, du, h_max, dcdt, diagonal=False):
     count = cells.count
     order = cells.order
     hmax = cells.hmax
+    reach = cells.reach
+    cell_of = cells.cell_of
     lo = cells.grid.lo
     cw = cells.grid.cw
     shape = cells.grid.shape
@@ -82,7 +84,8 @@ def diffusion_rate(n, p, cells, conc, du, h_max, dcdt, diagonal=False):
             dcdt[i] = 0.0
             continue
         grid = CellGrid(lo, cw, shape)
-        s, d = _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_max)
+        s, d = _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du,
+                          reach[cell_of[i]])
         dcdt[i] = d if diagonal else s
 
 
