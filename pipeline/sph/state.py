@@ -20,11 +20,6 @@ import numpy as np
 
 FLUID = 0
 INACTIVE = -1
-FIRST_BUFFER = 1
-
-
-def is_buffer(kind):
-    return kind >= FIRST_BUFFER
 
 
 @dataclass(frozen=True)
