@@ -10,7 +10,7 @@ on a line and ``(capacity, 2)`` in a plane. The kernels take them as the named t
 argument). Writers copy ``FIELDS[name].attrs`` and never spell a unit themselves.
 
 Particle kinds (``kind``): ``FLUID``; ``INACTIVE`` (mass 0, compacted away later);
-a buffer particle of open section ``k`` has kind ``k >= 1`` (``is_buffer``).
+a buffer particle of open section ``k`` has kind ``k >= 1``.
 Wall ghosts sit after the active particles and have no kind of their own.
 """
 from collections import namedtuple
