@@ -176,7 +176,8 @@ def _speed(v, i):
 def _finite(v, i):
     """Whether every component of v_i is finite."""
     if _plane(v):
-        return lambda v, i: math.isfinite(v[i, 0]) and math.isfinite(v[i, 1])
+        # abs(a) + abs(b) is finite only if both are (no short-circuit: numba's SSA warns on it)
+        return lambda v, i: math.isfinite(abs(v[i, 0]) + abs(v[i, 1]))
     if _line(v):
         return lambda v, i: math.isfinite(v[i])
 
