@@ -1,7 +1,6 @@
 """Report figures (matplotlib's Agg canvas, no pyplot state): profiles and sweeps."""
 from __future__ import annotations
 
-import math
 import pathlib
 
 import numpy as np
@@ -81,15 +80,22 @@ def profile_figure(run_dir, t: float, exact: str | None, record: dict | None, pa
     if spec.zoom is not None and params is not None:
         lo, hi = spec.zoom(params, t, record)
         axes[-1].set_xlim(max(lo, xg[0]), min(hi, xg[-1]))
-    if record:
-        for a in (axes if spec.overlay_all else axes[:1]):
-            for key, col in spec.overlays:
-                v = record.get(key)
-                if v is not None and np.isfinite(v):
-                    a.axvline(v, color=col, lw=0.7, ls=":")
+    overlay_positions(axes, spec, record)
     fig.suptitle(f"{title} — {_label_t(t)}" if title else _label_t(t))
     fig.tight_layout()
     return save(fig, path)
+
+
+def overlay_positions(axes, spec, record) -> None:
+    """Dotted vertical lines at the record's positions the judge names (``spec.overlays``:
+    (key, colour); fronts, shocks, contacts), on every panel or the first."""
+    if not record:
+        return
+    for a in (axes if spec.overlay_all else axes[:1]):
+        for key, col in spec.overlays:
+            v = record.get(key)
+            if v is not None and np.isfinite(v):
+                a.axvline(v, color=col, lw=0.7, ls=":")
 
 
 def _loglog_ok(values) -> bool:

@@ -11,7 +11,7 @@ from matplotlib.figure import Figure
 from ..compare import load_run
 from ..compare.fields2d import centre_line, near_line
 from ..exact import registry
-from .figures import save
+from .figures import overlay_positions, save
 
 __all__ = ["map_figures", "centreline_figure", "LABELS"]
 
@@ -119,12 +119,7 @@ def centreline_figure(run_dir, t: float, exact, record, path, title: str = "",
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=8)
     axes[-1].set_xlabel(f"x (m), along y = {yc:g} m")
-    if record:
-        for a in (axes if spec.overlay_all else axes[:1]):
-            for key, col in spec.overlays:
-                v = record.get(key)
-                if v is not None and np.isfinite(v):
-                    a.axvline(v, color=col, lw=0.7, ls=":")
+    overlay_positions(axes, spec, record)
     lab = f"t = {t:g} s, centre line y = {yc:g} m"
     fig.suptitle(f"{title} — {lab}" if title else lab)
     fig.tight_layout()

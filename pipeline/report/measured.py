@@ -64,10 +64,3 @@ def _json_error(run_dir) -> str:
         return json.loads((pathlib.Path(run_dir) / "run.json").read_text()).get("error") or ""
     except (OSError, ValueError):
         return ""
-
-
-def _json_error(run_dir) -> str:
-    try:
-        return json.loads((pathlib.Path(run_dir) / "run.json").read_text()).get("error") or ""
-    except (OSError, ValueError):
-        return ""

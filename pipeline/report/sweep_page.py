@@ -12,7 +12,7 @@ import pandas as pd
 from ..compare import convergence_table, self_convergence
 from ..exact import registry
 from . import figures
-from .layout import fmt, img, notes, page, rel, slug, table, write
+from .layout import img, notes, page, rel, slug, table, write
 from .peers import sweep_peers_section
 from .runs import Job
 

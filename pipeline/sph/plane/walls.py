@@ -23,6 +23,25 @@ def _ghost(p, sc, g, i, gx, gy, sx, sy):
     sc.gsign[g, 1] = sy
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _mirrors(c, lo, hi, wall_lo, wall_hi, reach):
+    """Along one axis: how many wall sides within ``reach`` of coordinate c mirror it (0, 1
+    or 2) and the mirrored coordinates."""
+    k = 0
+    m0 = 0.0
+    m1 = 0.0
+    if wall_lo and c - lo < reach:
+        m0 = 2.0 * lo - c
+        k = 1
+    if wall_hi and hi - c < reach:
+        if k == 0:
+            m0 = 2.0 * hi - c
+        else:
+            m1 = 2.0 * hi - c
+        k += 1
+    return k, m0, m1
+
+
 @njit(cache=True, nogil=True)
 def make_ghosts(n, p, sc, box, walls, reach):
     """Append the ghosts after the ``n`` active particles; return their number (-1 when
@@ -35,45 +54,19 @@ def make_ghosts(n, p, sc, box, walls, reach):
             continue
         xi = p.x[i, 0]
         yi = p.x[i, 1]
-        # the mirror x positions (and their sign) this particle needs, the same for y
-        nx = 0
-        mx0 = 0.0
-        mx1 = 0.0
-        if walls[0] and xi - x0 < reach:
-            mx0 = 2.0 * x0 - xi
-            nx += 1
-        if walls[1] and x1 - xi < reach:
-            if nx == 0:
-                mx0 = 2.0 * x1 - xi
-            else:
-                mx1 = 2.0 * x1 - xi
-            nx += 1
-        ny = 0
-        my0 = 0.0
-        my1 = 0.0
-        if walls[2] and yi - y0 < reach:
-            my0 = 2.0 * y0 - yi
-            ny += 1
-        if walls[3] and y1 - yi < reach:
-            if ny == 0:
-                my0 = 2.0 * y1 - yi
-            else:
-                my1 = 2.0 * y1 - yi
-            ny += 1
-        need = nx + ny + nx * ny
-        if g + need > cap:
+        nx, mx0, mx1 = _mirrors(xi, x0, x1, walls[0], walls[1], reach)
+        ny, my0, my1 = _mirrors(yi, y0, y1, walls[2], walls[3], reach)
+        if g + nx + ny + nx * ny > cap:
             return -1
         for a in range(nx):
-            gx = mx0 if a == 0 else mx1
-            _ghost(p, sc, g, i, gx, yi, -1.0, 1.0)
+            _ghost(p, sc, g, i, mx0 if a == 0 else mx1, yi, -1.0, 1.0)
             g += 1
         for b in range(ny):
             gy = my0 if b == 0 else my1
             _ghost(p, sc, g, i, xi, gy, 1.0, -1.0)
             g += 1
-            for a in range(nx):
-                gx = mx0 if a == 0 else mx1
-                _ghost(p, sc, g, i, gx, gy, -1.0, -1.0)
+            for a in range(nx):                 # near a corner: the image across both
+                _ghost(p, sc, g, i, mx0 if a == 0 else mx1, gy, -1.0, -1.0)
                 g += 1
     return g - n
 
