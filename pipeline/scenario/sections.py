@@ -214,7 +214,7 @@ class Numerics(_Model):
     artificial_viscosity: Annotated[bool, Strict()] = True
     max_steps: Annotated[int, Strict(), Field(gt=0)] = 10_000_000
     relax_time: NonNegative = 0.0
-    diffusion: Literal["explicit", "rkl2", "chebyshev"] = "explicit"
+    diffusion: Literal["explicit", "rkl2", "chebyshev", "implicit"] = "explicit"
 
 
 GridMethod = Literal["shepard", "sharp", "summation", "blend"]
