@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from pipeline.output import read_particles
 from pipeline.output.checks import cf_findings
 from pipeline.runner import file_writers, run_scene, run_to_files
 from pipeline.scenario import load_scene
@@ -35,12 +36,14 @@ def test_streamed_files_hold_the_in_memory_records_and_pass_cf():
             f = cf_findings(paths[kind])
             assert f["high"] == 0 and f["medium"] == 0 and f["errors"] == 0, f["messages"]
         with xr.open_dataset(paths["particles"], decode_times=False) as ds:
-            ids = ds["trajectory"].values
-            assert np.all(np.diff(ids) > 0)
-            np.testing.assert_array_equal(ids, mem.all_ids)
-            for name in ("x", "u", "h", "C", "mass", "sml"):
-                np.testing.assert_array_equal(ds[name].values, mem.particle_array(name))
-            np.testing.assert_array_equal(ds["time"].values, mem.times)
+            assert ds["trajectory_index"].attrs["instance_dimension"] == "trajectory"
+        ds = read_particles(paths["particles"], decode_times=False)
+        ids = ds["trajectory"].values
+        assert np.all(np.diff(ids) > 0)
+        np.testing.assert_array_equal(ids, mem.all_ids)
+        for name in ("x", "u", "h", "C", "mass", "sml"):
+            np.testing.assert_array_equal(ds[name].values, mem.particle_array(name))
+        np.testing.assert_array_equal(ds["time"].values, mem.times)
         with xr.open_dataset(paths["grid"], decode_times=False) as ds:
             np.testing.assert_array_equal(ds["x"].values, mem.grid_x)
             for name in ("h", "u", "b", "eta", "C"):
@@ -50,12 +53,11 @@ def test_streamed_files_hold_the_in_memory_records_and_pass_cf():
     assert mem.all_ids.size > n0
 
 
-def test_interrupted_run_leaves_readable_partial_files(tmp_path):
-    scene = load_scene(CASE5, "dry_bed", ["numerics.dx=1.0",
-                                         "output.times=[0.5, 1.0, 1.5, 2.0]"])
-
+def interrupt_run_to_files(scene, out_dir, at):
+    """``run_to_files`` interrupted (KeyboardInterrupt) at the first output time >= ``at``;
+    returns the run directory."""
     def stop(sim):
-        if sim.time >= 1.0:
+        if sim.time >= at:
             raise KeyboardInterrupt
 
     orig = Simulation.__init__
@@ -67,8 +69,14 @@ def test_interrupted_run_leaves_readable_partial_files(tmp_path):
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(Simulation, "__init__", init)
         with pytest.raises(KeyboardInterrupt):
-            run_to_files(scene, tmp_path, progress=False)
-    d = tmp_path / scene.key()
+            run_to_files(scene, out_dir, progress=False)
+    return out_dir / scene.key()
+
+
+def test_interrupted_run_leaves_readable_partial_files(tmp_path):
+    scene = load_scene(CASE5, "dry_bed", ["numerics.dx=1.0",
+                                         "output.times=[0.5, 1.0, 1.5, 2.0]"])
+    d = interrupt_run_to_files(scene, tmp_path, 1.0)
     summary = json.loads((d / "run.json").read_text())
     assert summary["status"] == "interrupted"
     assert not (d / "grid.nc").exists() and not (d / "particles.nc").exists()
@@ -77,6 +85,8 @@ def test_interrupted_run_leaves_readable_partial_files(tmp_path):
             assert ds.attrs["status"] == "interrupted"
             np.testing.assert_array_equal(ds["time"].values, [0.0, 0.5, 1.0][: ds.sizes["time"]])
             assert ds.sizes["time"] >= 2
+    ds = read_particles(d / "particles.partial.nc", decode_times=False)
+    assert ds.attrs["status"] == "interrupted" and ds.sizes["time"] >= 2
     # and it is redone, not skipped, next time
     res = run_to_files(scene, tmp_path, progress=False)
     assert not res["skipped"] and (d / "grid.nc").exists()

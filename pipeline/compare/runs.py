@@ -1,8 +1,10 @@
 """Reading a finished run: ``load_run(run_dir)`` -> :class:`Run`.
 
 One run is a directory ``OUT/<key>/`` with ``grid.nc`` (dims ``time, x``, or ``time, y,
-x`` in the plane; dry points NaN), ``particles.nc`` (dims ``trajectory, time``; ``x`` and
-in the plane ``y`` as coordinates) and ``run.json``.
+x`` in the plane; dry points NaN), ``particles.nc`` (either layout, read by
+``pipeline.output.read_particles`` as dims ``trajectory, time``, NaN where a particle is
+absent; ``x`` and in the plane ``y`` as coordinates) and ``run.json``. A failed or
+interrupted run's ``*.partial.nc`` files are read the same way (run.json names them).
 """
 from __future__ import annotations
 
@@ -10,6 +12,8 @@ import json
 import pathlib
 
 import numpy as np
+
+from ..output.reader import read_particles
 
 __all__ = ["Run", "load_run"]
 
@@ -52,16 +56,19 @@ class Run:
         return Scene.model_validate(self.parameters)
 
 
+def _arrays(ds) -> tuple[np.ndarray, dict]:
+    out = {k: np.asarray(ds[k].values, dtype=float) for k in ds.data_vars}
+    for c in ds.coords:
+        if c != "time":
+            out[c] = np.asarray(ds[c].values, dtype=float)
+    return np.asarray(ds["time"].values, dtype=float), out
+
+
 def _read_nc(path) -> tuple[np.ndarray, dict]:
     import xarray as xr
 
     with xr.open_dataset(path, decode_times=False) as ds:
-        out = {k: np.asarray(ds[k].values, dtype=float) for k in ds.data_vars}
-        for c in ds.coords:
-            if c != "time":
-                out[c] = np.asarray(ds[c].values, dtype=float)
-        t = np.asarray(ds["time"].values, dtype=float)
-    return t, out
+        return _arrays(ds)
 
 
 def load_run(run_dir) -> Run:
@@ -81,7 +88,7 @@ def load_run(run_dir) -> Run:
         if not p.exists():
             raise FileNotFoundError(f"{d}: missing {p.name} (status {summary.get('status')!r})")
     tg, grid = _read_nc(gpath)
-    tp, particles = _read_nc(ppath)
+    tp, particles = _arrays(read_particles(ppath, decode_times=False))
     times = np.asarray(summary.get("times") or tg, dtype=float)
     if len(times) != len(tg) or len(times) != len(tp):
         raise ValueError(f"{d}: run.json has {len(times)} times, grid.nc {len(tg)}, "

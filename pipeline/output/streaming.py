@@ -8,10 +8,23 @@ run leaves a readable file; ``close`` renames it to the final name when ``sim.st
 of output times: a record is written and forgotten.
 
 ``ParticleWriter``
-    CF trajectory file (``featureType = "trajectory"``), dims ``(trajectory, time)``,
-    both unlimited: the rows are particles in the order they first appear at an output
-    time (their ids, increasing, in ``trajectory``), so particles that enter later through
-    an open section add rows; NaN (the fill value) where a particle is absent.
+    CF trajectory file (``featureType = "trajectory"``) in one of two layouts, chosen at the
+    first record (``layout``; by default from ``sim.model.open``):
+
+    * a fixed particle set (no open sections): incomplete multidimensional array, dims
+      ``(trajectory, time)``, both unlimited, ``trajectory(trajectory)`` the ids (rows in
+      the order particles first appear, ids increasing); NaN (the fill value) where a
+      particle is absent;
+    * particles enter and leave (open sections): indexed ragged array (CF 1.11 section
+      9.3.4, appendix H.4.4), dims ``trajectory``, ``obs`` and ``output``, all unlimited
+      (format NETCDF4): ``trajectory_id(trajectory)`` (``cf_role = "trajectory_id"``),
+      ``trajectory_index(obs)`` (``instance_dimension = "trajectory"``), ``time(obs)``,
+      ``x(obs)`` [``y(obs)``] and the fields on ``obs``, and ``output_time(output)``. Each
+      output time appends one observation per particle present (by row), nothing for the
+      absent ones, so the file grows with the observations actually made.
+
+    Both take every variable's attributes from ``pipeline.output.variables``;
+    ``pipeline.output.read_particles`` reads either as the same ``(trajectory, time)`` view.
 ``GridWriter``
     Fields on the output grid, dims ``(time, x)`` or ``(time, y, x)``, time unlimited; dry
     points missing.
@@ -33,6 +46,11 @@ from .writer import FILL_VALUE, _field_attrs, global_attrs, netcdf_attr_value
 
 _COMPRESSION = {"zlib": True, "complevel": 4}
 _ROW_CHUNK = 4096
+#: Chunk of the observation dimension of ragged particle files (32 KiB of doubles). Each
+#: record rewrites the last, partly filled chunk, and HDF5 does not give back the space of
+#: a compressed chunk it rewrites larger: smaller chunks waste less (case 4 at dx = 0.05 m,
+#: 40 outputs: 971 kB with 16384, 698 kB with 4096, 721 kB with 1024; 523 kB written at once).
+_OBS_CHUNK = 4096
 #: Chunk cache of each streamed variable. netCDF-C's default (64 MiB per variable) holds on
 #: to every chunk written: with ten variables a long run's writer grew by hundreds of MiB.
 #: A record is written once and never read back, so the cache need hold only one.
@@ -56,6 +74,34 @@ def partial_name(path):
     return p.with_name(p.stem + ".partial" + p.suffix)
 
 
+def _copy_netcdf(src_path, dst_path, rows=1 << 20):
+    """Copy a netCDF4 file variable by variable (``rows`` at a time along the first
+    dimension), keeping dimensions, attributes, chunking, compression and raw values."""
+    with netCDF4.Dataset(src_path, "r") as src, \
+            netCDF4.Dataset(dst_path, "w", format=src.data_model) as dst:
+        dst.setncatts({a: src.getncattr(a) for a in src.ncattrs()})
+        for name, dim in src.dimensions.items():
+            dst.createDimension(name, None if dim.isunlimited() else len(dim))
+        for name, var in src.variables.items():
+            attrs = {a: var.getncattr(a) for a in var.ncattrs()}
+            filters = var.filters() or {}
+            chunks = var.chunking()
+            out = dst.createVariable(
+                name, var.dtype, var.dimensions, fill_value=attrs.pop("_FillValue", False),
+                chunksizes=None if chunks == "contiguous" else chunks,
+                zlib=bool(filters.get("zlib")), complevel=filters.get("complevel") or 4,
+                shuffle=bool(filters.get("shuffle")))
+            out.setncatts(attrs)
+            var.set_auto_maskandscale(False)
+            out.set_auto_maskandscale(False)
+            n = var.shape[0] if var.ndim else 0
+            if var.ndim == 0:
+                out.assignValue(var.getValue())
+            for i in range(0, n, rows):
+                block = var[i:i + rows]
+                out[i:i + len(block)] = block
+
+
 class _StreamingFile:
     """Open on first record, append, sync; rename on close."""
 
@@ -71,19 +117,22 @@ class _StreamingFile:
         self.field_attrs = field_attrs
         self.ds = None
         self.written = None          # the final path once closed
-        for stale in (self.tmp, self.path, partial_name(self.path)):
+        packed = self.tmp.with_name(self.tmp.name + ".packed")
+        for stale in (self.tmp, packed, self.path, partial_name(self.path)):
             stale.unlink(missing_ok=True)
 
-    def _dataset(self, **dims):
+    def _dataset(self, time_dim="time", time_chunk=None, **dims):
         """A new file at ``self.tmp`` with the global attributes, the dimensions ``dims``
-        (name -> size, None for unlimited) and the time coordinate."""
+        (name -> size, None for unlimited) and the time variable along ``time_dim``
+        (compressed in chunks of ``time_chunk`` if given)."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
         ds = netCDF4.Dataset(self.tmp, "w", format="NETCDF4")
         ds.setncatts(global_attrs(self.attrs, title=self.title, writer=self.writer,
                                   feature_type=self.feature_type))
         for name, size in dims.items():
             ds.createDimension(name, size)
-        t = ds.createVariable("time", "f8", ("time",), fill_value=False)
+        packing = {} if time_chunk is None else {"chunksizes": (time_chunk,), **_COMPRESSION}
+        t = ds.createVariable("time", "f8", (time_dim,), fill_value=False, **packing)
         t.setncatts(_field_attrs("time", self.field_attrs))
         return ds
 
@@ -109,34 +158,88 @@ class _StreamingFile:
         self.ds.close()
         self.ds = None
         final = self.path if status == "completed" else partial_name(self.path)
-        os.replace(self.tmp, final)
+        os.replace(self._finish(self.tmp), final)
         self.written = final
         return final
 
+    def _finish(self, tmp):
+        """The closed file to rename to the final name (``tmp`` itself here)."""
+        return tmp
+
 
 class ParticleWriter(_StreamingFile):
-    """Particle trajectories at the schedule's times (see the module docstring)."""
+    """Particle trajectories at the schedule's times (see the module docstring).
+
+    ``layout``: "array" (dims ``(trajectory, time)``), "ragged" (indexed ragged array) or
+    None, the default: "ragged" where the simulation's model has open sections
+    (``sim.model.open``), so that particles can enter and leave, else "array". It is
+    decided at the first record.
+    """
 
     title = "SPH particle trajectories"
     writer = "pipeline.output.ParticleWriter"
     feature_type = "trajectory"
 
-    def __init__(self, path, schedule, attrs=None, field_attrs=None):
+    def __init__(self, path, schedule, attrs=None, field_attrs=None, layout=None):
         super().__init__(path, schedule, attrs, field_attrs)
+        if layout not in (None, "array", "ragged"):
+            raise ValueError(f"layout must be 'array', 'ragged' or None, got {layout!r}")
+        self.layout = layout
         self.row_of = np.full(0, -1, np.int64)     # particle id -> row
         self.rows = 0
 
-    def _open(self, names):
-        ds = self._dataset(trajectory=None, time=None)
-        tr = ds.createVariable("trajectory", "i8", ("trajectory",), fill_value=False)
-        tr.setncatts(_field_attrs("trajectory", self.field_attrs))
+    @staticmethod
+    def layout_for(sim):
+        """"ragged" where the particle set can change (the model has open sections)."""
+        model = getattr(sim, "model", None)
+        return "ragged" if getattr(model, "open", None) else "array"
+
+    def _finish(self, tmp):
+        """A ragged file is copied once into a fresh file: streaming rewrites the last
+        compressed chunk of every variable at each record, and HDF5 leaves the space of the
+        shorter versions in the file (case 3 with 21 outputs: the copy is about a quarter
+        smaller). Should the copy fail, the streamed file is kept as it is."""
+        if self.layout != "ragged":
+            return tmp
+        packed = tmp.with_name(tmp.name + ".packed")
+        try:
+            _copy_netcdf(tmp, packed)
+        except Exception:
+            packed.unlink(missing_ok=True)
+            return tmp
+        tmp.unlink()
+        return packed
+
+    def _fields(self, ds, names, dims, chunks):
+        """The particle variables over ``dims``, attributes from the registry: ``x`` (and
+        ``y``) auxiliary coordinates, every other one naming them in ``coordinates``."""
         positions = [n for n in ("x", "y") if n in names]
         coords = " ".join(["time", *positions])
         for name in names:
             if name in positions:
-                self._var(ds, name, ("trajectory", "time"), (_ROW_CHUNK, 1), axis=False)
+                self._var(ds, name, dims, chunks, axis=False)
             else:
-                self._var(ds, name, ("trajectory", "time"), (_ROW_CHUNK, 1), coordinates=coords)
+                self._var(ds, name, dims, chunks, coordinates=coords)
+
+    def _open(self, names):
+        if self.layout == "ragged":
+            ds = self._dataset(time_dim="obs", time_chunk=_OBS_CHUNK, trajectory=None, obs=None,
+                               output=None)
+            ot = ds.createVariable("output_time", "f8", ("output",), fill_value=False)
+            ot.setncatts(_field_attrs("output_time", self.field_attrs))
+            self._id_var = "trajectory_id"
+            tr = ds.createVariable("trajectory_id", "i8", ("trajectory",), fill_value=False,
+                                   chunksizes=(_ROW_CHUNK,), **_COMPRESSION)
+            ti = ds.createVariable("trajectory_index", "i8", ("obs",), fill_value=False,
+                                   chunksizes=(_OBS_CHUNK,), **_COMPRESSION)
+            ti.setncatts(_field_attrs("trajectory_index", self.field_attrs))
+            self._fields(ds, names, ("obs",), (_OBS_CHUNK,))
+        else:
+            ds = self._dataset(trajectory=None, time=None)
+            self._id_var = "trajectory"
+            tr = ds.createVariable("trajectory", "i8", ("trajectory",), fill_value=False)
+            self._fields(ds, names, ("trajectory", "time"), (_ROW_CHUNK, 1))
+        tr.setncatts(_field_attrs("trajectory", self.field_attrs))
         self.ds = ds
 
     def _rows(self, ids):
@@ -149,7 +252,7 @@ class ParticleWriter(_StreamingFile):
         new = np.sort(ids[rows < 0])
         if new.size:
             self.row_of[new] = self.rows + np.arange(new.size)
-            self.ds["trajectory"][self.rows:self.rows + new.size] = new
+            self.ds[self._id_var][self.rows:self.rows + new.size] = new
             self.rows += new.size
             rows = self.row_of[ids]
         return rows
@@ -157,12 +260,23 @@ class ParticleWriter(_StreamingFile):
     def __call__(self, sim):
         ids, rec = sim.particle_record()
         if self.ds is None:
+            if self.layout is None:
+                self.layout = self.layout_for(sim)
             with _small_chunk_cache():
                 self._open(list(rec))
+        ids = np.asarray(ids, np.int64)
+        if self.layout == "ragged":
+            self._append_obs(sim.time, ids, rec)
+        else:
+            self._append_column(sim.time, ids, rec)
+        self.ds.sync()
+
+    def _append_column(self, time, ids, rec):
+        """One output time as a column of the (trajectory, time) arrays."""
         k = len(self.ds.dimensions["time"])
-        self.ds["time"][k] = sim.time
+        self.ds["time"][k] = time
         if ids.size:
-            rows = self._rows(np.asarray(ids, np.int64))
+            rows = self._rows(ids)
             order = np.argsort(rows, kind="stable")
             r = rows[order]
             r0, r1 = int(r[0]), int(r[-1]) + 1
@@ -171,7 +285,21 @@ class ParticleWriter(_StreamingFile):
                 block[:] = np.nan
                 block[r - r0] = np.asarray(val, float)[order]
                 self.ds[name][r0:r1, k] = np.ma.masked_invalid(block)
-        self.ds.sync()
+
+    def _append_obs(self, time, ids, rec):
+        """One output time as the observations of the particles present, by row."""
+        k = len(self.ds.dimensions["output"])
+        self.ds["output_time"][k] = time
+        if not ids.size:
+            return
+        rows = self._rows(ids)
+        order = np.argsort(rows, kind="stable")
+        o0 = len(self.ds.dimensions["obs"])
+        o1 = o0 + ids.size
+        self.ds["time"][o0:o1] = np.full(ids.size, float(time))
+        self.ds["trajectory_index"][o0:o1] = rows[order]
+        for name, val in rec.items():
+            self.ds[name][o0:o1] = np.ma.masked_invalid(np.asarray(val, float)[order])
 
 
 class GridWriter(_StreamingFile):

@@ -61,6 +61,18 @@ _VARIABLES: dict[str, dict[str, str]] = {
         "cf_role": "trajectory_id",
         "long_name": "SPH particle identifier",
     },
+    # --- indexed ragged particle files (particles enter and leave) ----------
+    "trajectory_index": {
+        "long_name": "row of trajectory_id (the particle) of each observation",
+        "instance_dimension": "trajectory",
+    },
+    "output_time": {
+        "standard_name": "time",
+        "long_name": "output times of the run (also those at which no particle was present)",
+        "units": TIME_UNITS,
+        "calendar": TIME_CALENDAR,
+        "units_metadata": "leap_seconds: none",
+    },
     # --- hydrodynamics -----------------------------------------------------
     "h": {
         "standard_name": "sea_floor_depth_below_sea_surface",
