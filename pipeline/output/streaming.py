@@ -48,8 +48,9 @@ _COMPRESSION = {"zlib": True, "complevel": 4}
 _ROW_CHUNK = 4096
 #: Chunk of the observation dimension of ragged particle files (32 KiB of doubles). Each
 #: record rewrites the last, partly filled chunk, and HDF5 does not give back the space of
-#: a compressed chunk it rewrites larger: smaller chunks waste less (case 4 at dx = 0.05 m,
-#: 40 outputs: 971 kB with 16384, 698 kB with 4096, 721 kB with 1024; 523 kB written at once).
+#: a compressed chunk it rewrites larger, so smaller chunks waste less while streaming, and
+#: too small ones compress worse (case 4 at dx = 0.05 m, 40 outputs: 4096 did best of 1024,
+#: 4096 and 16384).
 _OBS_CHUNK = 4096
 #: Chunk cache of each streamed variable. netCDF-C's default (64 MiB per variable) holds on
 #: to every chunk written: with ten variables a long run's writer grew by hundreds of MiB.
@@ -197,8 +198,9 @@ class ParticleWriter(_StreamingFile):
     def _finish(self, tmp):
         """A ragged file is copied once into a fresh file: streaming rewrites the last
         compressed chunk of every variable at each record, and HDF5 leaves the space of the
-        shorter versions in the file (case 3 with 21 outputs: the copy is about a quarter
-        smaller). Should the copy fail, the streamed file is kept as it is."""
+        earlier, shorter versions in the file (the copy is 8-9 % smaller: case 3 with 21
+        outputs 3.55 -> 3.26 MB, case 4 at dx = 0.05 m with 40 outputs 583 -> 532 kB).
+        Should the copy fail, the streamed file is kept as it is."""
         if self.layout != "ragged":
             return tmp
         packed = tmp.with_name(tmp.name + ".packed")
