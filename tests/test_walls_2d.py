@@ -108,6 +108,20 @@ def test_closed_basin_keeps_every_particle_for_10000_steps():
     np.testing.assert_allclose(m.solute_mass(), c0, rtol=1e-13)
 
 
+def test_basin_keeps_solute_mass_with_diffusion():
+    """Du > 0 in the basin polygon: at its straight sides and right-angle (concave) corners
+    each particle's images are those of the box, so the pair terms of a particle and a
+    ghost cancel those of the ghost's particle and the particle's ghost, and the wall is a
+    zero-flux boundary: solute mass kept to round-off. (At an island's convex corners the
+    two sides split the solid and that pairing is not exact: measured -1e-3 of the mass in
+    1 s for a 0.4 m island in this box at Du = 0.01 m2/s; see ``sph.plane.segments``.)"""
+    tracer = {"C": {"Du": 0.01, "initial": [{"x": [0.0, 1.0], "value": 1.0}]}}
+    r = run_scene(_basin_in_a_larger_box(tracer=tracer), progress=False)
+    mass = np.array(r.diagnostics["solute_mass"])[:, 0]
+    assert np.abs(mass / mass[0] - 1.0).max() < 1e-13
+    assert mass[0] > 0 and "tracer_diffusion:C" in r.terms
+
+
 @pytest.fixture(scope="module")
 def island_dam_break():
     """A dam break (0.5 m deep over x <= 1.5 m, dry beyond) hitting a square island."""
