@@ -280,7 +280,8 @@ def make_segment_ghosts(n, g0, p, sc, seg, nrm, owner, psign, box, corners, cver
     if g0 + total > cap:
         return -1
     for i in prange(n):
-        if kind[i] == 0:
+        last = total if i == n - 1 else offsets[i + 1]
+        if kind[i] == 0 and last > offsets[i]:      # only the particles that have images
             _images(i, x, v, m, src, gsign, vmap, seg, nrm, owner, psign, box, corners, cvert,
                     reach, tol, g0 + offsets[i], True)
     return total
