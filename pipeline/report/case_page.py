@@ -10,6 +10,7 @@ import pandas as pd
 from ..exact import registry
 from . import figures
 from .layout import fmt, img, notes, page, rel, slug, table, write
+from .peer_case6 import measured_peers_section
 from .peers import case_peers_section
 from .runs import Job
 
@@ -75,6 +76,7 @@ def case_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, profile_name: s
     parts.append("<h2>Errors and diagnostics</h2>" + table(df, CASE_COLUMNS))
     if spec.peers == "case":
         parts.append(case_peers_section(exact, df, job, out_dir, log))
+    parts.extend(measured_peers_section(job, df, out_dir, log))
     for tab in spec.tables:
         note = f"<p>{html.escape(tab.note)}</p>" if tab.note else ""
         parts.append(f"<h2>{html.escape(tab.title)}</h2>{note}" + table(df, list(tab.columns)))
