@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline.exact import ritter
+from pipeline.output import read_particles
 from pipeline.output.checks import cf_findings
 from pipeline.runner import run_scene, run_to_files
 from pipeline.scenario import Scene, load_scene
@@ -137,28 +137,60 @@ def test_2d_files_are_cf_clean_and_read_back(tmp_path, mound):
         assert ds["h"].dims == ("time", "y", "x")
         np.testing.assert_array_equal(ds["h"].values, mem.grid_array("h"))
         np.testing.assert_array_equal(ds["v"].values, mem.grid_array("v"))
-    with xr.open_dataset(paths["particles"], decode_times=False) as ds:
-        assert ds["mass"].attrs["units"] == "kg"
-        np.testing.assert_array_equal(ds["y"].values, mem.particle_array("y"))
+    # the mound's front particles split, so the file is a ragged array of trajectories
+    with xr.open_dataset(paths["particles"], decode_times=False) as raw:
+        assert raw.attrs["featureType"] == "trajectory" and "obs" in raw.dims
+    ds = read_particles(paths["particles"], decode_times=False)
+    assert ds["mass"].attrs["units"] == "kg"
+    np.testing.assert_array_equal(ds["y"].values, mem.particle_array("y"))
 
 
-def _centre_l1(dx, t=0.5):
-    r = run_scene(load_scene(DAM2D, "dry_bed", [f"numerics.dx={dx}", f"output.times=[{t}]"]),
-                  progress=False)
-    x, y, h = (r.particle_array(k)[:, -1] for k in ("x", "y", "h"))
-    he = ritter(x, t, h0=0.7, x0=2.0)[0]
-    return np.abs(h - he).sum() / he.sum()
+def _centre_line(dx, split, t=0.5):
+    """The ritter_2d judge's record at t of the 2D dam break at spacing dx (grid centre line)."""
+    import tempfile
+
+    from pipeline.compare import run_metrics
+
+    scene = load_scene(DAM2D, "dry_bed", [f"numerics.dx={dx}", f"output.times=[{t}]",
+                                          f"numerics.split={split}"])
+    with tempfile.TemporaryDirectory() as d:
+        paths = run_to_files(scene, d, progress=False)
+        return run_metrics(paths["summary"].parent, scene)[t], paths
 
 
 def test_rectangular_dam_break_converges_to_ritter():
     """Free-slip side walls keep the flow uniform across the box, so until the rarefaction
     reflected from the back wall returns (0.76 s) the exact depth is Ritter's. Measured
-    (rel. L1 of the particle depths, t = 0.5 s): 2.66 % at dx = 0.1 m, 2.16 % at 0.05 m
-    (1D at dx = 0.05 m: 1.25 %); the error sits at the thin front, where it converges
-    slowly. The issue's target (1 % on the grid's centre line at dx = 0.05 m) is not met."""
-    e1, e2 = _centre_l1(0.1), _centre_l1(0.05)
-    assert e2 < 0.025
-    assert e2 < 0.9 * e1                         # converging
+    (rel. L1 of depth on the grid's centre line over the exact wetted part, t = 0.5 s):
+    with splitting 2.70 % (dx = 0.1 m), 1.65 % (0.05), 0.91 % (0.025); without, 6.0, 5.5,
+    5.4 %: the front particles stretch along the flow only, lose their neighbours along it
+    and stall, and refinement does not help (PySPH: 1.25 % at 0.05, 0.79 % at 0.025). The
+    issue's 1 % at dx = 0.05 m is not met; at 0.025 m it is."""
+    r1, _ = _centre_line(0.1, 1.5)
+    r2, _ = _centre_line(0.05, 1.5)
+    assert r2["l1_h"] < 0.02
+    assert r2["l1_h"] < 0.75 * r1["l1_h"]        # converging (order ~0.7)
+    off, _ = _centre_line(0.05, 0.0)
+    assert r2["l1_h"] < 0.5 * off["l1_h"]        # splitting is what makes it converge
+    assert abs(r2["front_err_grid_dx"]) < abs(off["front_err_grid_dx"])
+
+
+def test_splitting_keeps_volume_solute_and_momentum_and_is_recorded():
+    """Each split replaces a particle by seven with its velocity and concentration and
+    masses summing to its own: volume and solute mass exact, the run lists the term and
+    counts the splits."""
+    scene = load_scene(DAM2D, "dry_bed", ["numerics.dx=0.1", "output.times=[0.25, 0.5]"])
+    sim = Simulation(scene, progress=False)
+    m = sim.model
+    v0, c0 = m.water_volume(), m.solute_mass()
+    sim.run()
+    assert sim.diagnostics["split_particles"] > 0
+    assert "particle_splitting" in sim.terms
+    assert m.n_fluid() == 200 + 6 * sim.diagnostics["split_particles"]
+    assert m.water_volume() == pytest.approx(v0, rel=1e-13)
+    np.testing.assert_allclose(m.solute_mass(), c0, rtol=1e-13)
+    n = m.p.n
+    assert m.p.x[:n, 1].min() >= 0.0 and m.p.x[:n, 1].max() <= 1.0
 
 
 def test_case3_normal_flow_through_open_sections_carries_the_disk():

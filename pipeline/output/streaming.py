@@ -191,9 +191,11 @@ class ParticleWriter(_StreamingFile):
 
     @staticmethod
     def layout_for(sim):
-        """"ragged" where the particle set can change (the model has open sections)."""
+        """"ragged" where the particle set can change (the model has open sections, or
+        the simulation splits particles)."""
         model = getattr(sim, "model", None)
-        return "ragged" if getattr(model, "open", None) else "array"
+        changes = getattr(model, "open", None) or getattr(sim, "splitting", None) is not None
+        return "ragged" if changes else "array"
 
     def _finish(self, tmp):
         """A ragged file is copied once into a fresh file: streaming rewrites the last

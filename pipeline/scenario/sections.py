@@ -7,7 +7,7 @@
   ``x``, ``value``)
 * :class:`Physics`      ``g``, ``rho_w``
 * :class:`Numerics`     ``dx``, ``cfl``, ``dt_initial``, ``h_factor``, ``h_max_factor``,
-  ``newton_tol``, ``artificial_viscosity``, ``max_steps``, ``relax_time``, ``diffusion``
+  ``newton_tol``, ``artificial_viscosity``, ``max_steps``, ``relax_time``, ``diffusion``, ``split``
 * :class:`Output`       ``times``, ``grid_dx``, ``t_end``, ``interpolation``
 * :class:`OpenBoundary` what an open section imposes (time series); :class:`Boundaries`
 * :class:`Wall`         a wall inside a 2D box: ``polygon`` (closed, ``fluid`` outside: an
@@ -220,6 +220,9 @@ class Numerics(_Model):
     max_steps: Annotated[int, Strict(), Field(gt=0)] = 10_000_000
     relax_time: NonNegative = 0.0
     diffusion: Literal["explicit", "rkl2", "chebyshev", "implicit"] = "explicit"
+    #: in a plane, split a fluid particle into seven once its spacing sqrt(m / rho) exceeds
+    #: ``split`` times the initial dx (Vacondio et al. 2012); 0: never. Ignored on a line.
+    split: NonNegative = 1.5
 
 
 GridMethod = Literal["shepard", "sharp", "summation", "blend"]

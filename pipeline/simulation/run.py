@@ -18,6 +18,7 @@ from .diagnostics import Diagnostics
 from .errors import SimulationError
 from .model import build_model
 from .schedules import SpecifiedTimes
+from .splitting import scene_splitting
 
 SERIAL_BELOW = 4000  # particles; below this a run uses one numba thread
 
@@ -42,6 +43,7 @@ class Simulation:
     def __init__(self, scene, progress=None):
         self.scene = scene
         self.model = build_model(scene)
+        self.splitting = scene_splitting(self.model)
         self.cfl = float(scene.numerics.cfl)
         self.dt_initial = scene.numerics.dt_initial
         self.max_steps = int(scene.numerics.max_steps)
@@ -152,6 +154,8 @@ class Simulation:
         m.update()
         m.half_kick(dt)
         m.diffusion.after_step(m, dt)
+        if self.splitting is not None and self.splitting(m):
+            m.update()                  # the rates of the new particle set
         self.time += dt
         self.step += 1
 
@@ -270,3 +274,7 @@ class Simulation:
         d["diffusion_max_beta"] = float(getattr(self.model.diffusion, "max_beta", 0.0))
         d["wall_reflections"] = int(self.model.wall_reflections)
         d["t_final"] = self.time
+        if self.splitting is not None:
+            d["split_particles"] = int(self.splitting.count)
+            if self.splitting.count and "particle_splitting" not in self.terms:
+                self.terms.append("particle_splitting")

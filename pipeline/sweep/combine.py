@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 from typing import Iterable, Optional, Union
 
+from ..output.reader import read_particles
 from .dask_sweep import TABLE_COLUMNS
 
 __all__ = ["combine_runs", "swept_keys"]
@@ -73,7 +74,10 @@ def combine_runs(table, variable: Union[None, str, Iterable[str]] = None, which:
     datasets = []
     for _, row in rows.iterrows():
         path = _file_of(Path(row["run_dir"]), which)
-        with xr.open_dataset(path, decode_times=decode_times) as ds:
+        # particle files of either layout (ragged where particles enter) as one view
+        opened = read_particles(path, decode_times) if which == "particles" else \
+            xr.open_dataset(path, decode_times=decode_times)
+        with opened as ds:
             if variables is not None:
                 missing = [v for v in variables if v not in ds.variables]
                 if missing:
