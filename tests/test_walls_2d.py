@@ -124,9 +124,12 @@ def test_basin_keeps_solute_mass_with_diffusion():
 
 @pytest.fixture(scope="module")
 def island_dam_break():
-    """A dam break (0.5 m deep over x <= 1.5 m, dry beyond) hitting a square island."""
+    """A dam break (0.5 m deep over x <= 1.5 m, 0.3 m beyond) hitting a square island: the
+    bore (about 2.2 m/s) reaches the island at 0.25 s. (A wet bed: no drying front, whose
+    thinning particles would be split, so the particles are those of the start.)"""
     scene = _scene(domain={"x": [0.0, 4.0], "y": [0.0, 2.0]},
-                   water=[{"x": [0.0, 1.5], "depth": 0.5}], walls=[{"polygon": ISLAND}],
+                   water=[{"x": [0.0, 1.5], "depth": 0.5}, {"x": [1.5, 4.0], "depth": 0.3}],
+                   walls=[{"polygon": ISLAND}],
                    tracer={}, numerics={"dx": 0.05},
                    output={"times": [0.25, 0.5, 0.75, 1.0, 1.5, 2.0], "grid_dx": 0.05})
     return scene, run_scene(scene, progress=False)
@@ -143,25 +146,24 @@ def test_no_particle_ever_inside_the_island(island_dam_break):
         assert 0.0 <= np.nanmin(y[:, k]) and np.nanmax(y[:, k]) <= 2.0
     vol = np.array(r.diagnostics["water_volume"])
     assert np.abs(vol / vol[0] - 1.0).max() < 1e-13
-    # the front reaches past the island by 1 s
-    assert np.nanmax(x[:, 3]) > 2.6
+    # by 1 s the bore has passed the island: water above the downstream depth beyond it
+    h = r.particle_array("h")
+    assert (h[:, 4][x[:, 4] > 2.6] > 0.35).any() and not (h[:, 0][x[:, 0] > 2.6] > 0.35).any()
 
 
 def test_island_dam_break_stays_symmetric(island_dam_break):
     """The scene is symmetric about y = 1 m and so are the images (the island and the box
     are; images on an island corner's bisector are shared, not given to one side): each
     particle and the one that started at its mirror position stay mirrored to round-off
-    grown by the flow. Measured max distance at 0.5 / 1 / 1.5 s: 1.5e-12 / 4e-9 / 4e-7 m;
-    the same dam break without the island: 1.2e-12 / 6e-8 / 7e-7 m."""
+    grown by the flow (measured: 1e-12 m at 1.5 s, 7e-11 m at 2 s)."""
     scene, r = island_dam_break
     x, y = r.particle_array("x"), r.particle_array("y")
     start = {(round(a, 9), round(b, 9)): k for k, (a, b) in enumerate(zip(x[:, 0], y[:, 0]))}
     partner = np.array([start[(round(a, 9), round(2.0 - b, 9))]
                         for a, b in zip(x[:, 0], y[:, 0])])
     for k, t in enumerate(r.times):
-        if t <= 1.5:
-            assert np.abs(x[:, k] - x[partner, k]).max() < 1e-5, t
-            assert np.abs(y[:, k] - (2.0 - y[partner, k])).max() < 1e-5, t
+        assert np.abs(x[:, k] - x[partner, k]).max() < 1e-8, t
+        assert np.abs(y[:, k] - (2.0 - y[partner, k])).max() < 1e-8, t
 
 
 def _rotated_basin(angle, length=2.0, width=0.6, depth=0.2, speed=0.1, dx=0.05):
