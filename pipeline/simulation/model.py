@@ -27,7 +27,7 @@ from ..sph.state import FLUID, INACTIVE
 from .diffusion import Diffusion
 from .initial import initial_tracer, initial_water
 from .particles import Particles
-from .walls import scene_walls
+from .walls import fluid_mask, scene_walls
 
 TERM_DENSITY = "density_summation_variable_h"
 TERM_PRESSURE = "pressure_variational"
@@ -263,7 +263,7 @@ def build_model(scene):
     # Fluid particles at the centres of a lattice of spacing dx; only where there is water.
     xl, yl = _lattice(scene, dx)
     depth, vel, wet = initial_water(scene, xl, yl)
-    wet = wet & (depth > 0.0)
+    wet = wet & (depth > 0.0) & fluid_mask(scene, xl, yl)
     d0 = depth[wet]
     n = int(wet.sum())
     if n == 0:
