@@ -80,7 +80,7 @@ def line(dus, explicit_max):
     for du in dus:
         rows = {}
         ref = None
-        for scheme in ("explicit", "rkl2", "chebyshev"):
+        for scheme in ("explicit", "rkl2", "chebyshev", "implicit"):
             if scheme == "explicit" and du > explicit_max:
                 continue
             m, f, c0, c, wall, steps, evals = run_pool(du, scheme)
@@ -106,7 +106,7 @@ def plane(dus, explicit_max):
     for du in dus:
         ref = None
         out = {}
-        for scheme in ("explicit", "rkl2", "chebyshev"):
+        for scheme in ("explicit", "rkl2", "chebyshev", "implicit"):
             if scheme == "explicit" and du > explicit_max:
                 continue
             m = plane_model(du, scheme)
@@ -148,21 +148,59 @@ def dambreak():
     print(f"max |C_chebyshev - C_rkl2| = {np.abs(np.interp(xc, xr, cr) - cc).max():.2e}")
 
 
+def case3(t_end, cheb_t_end):
+    """Case 3 (4,000 particles, dx = 10 m) to ``t_end``: Du = 0, Du = 1e5 by the implicit
+    scheme and (to ``cheb_t_end``) by Chebyshev; wall time of the run (kernels compiled),
+    steps, rate evaluations (CG iterations or Chebyshev terms) per step, and the ratio of
+    the wall time per step to the Du = 0 run's."""
+    from pipeline.scenario import load_scene
+
+    print(f"\ncase 3, dx = 10 m, to t = {t_end:g} s (Chebyshev to {cheb_t_end:g} s), "
+          f"{os.environ.get('NUMBA_NUM_THREADS', 'all')} numba threads")
+    base = None
+    for case, scheme, t in (("du0", None, t_end), ("du1e5", "implicit", t_end),
+                            ("du1e5", "chebyshev", cheb_t_end)):
+        over = [f"output.times=[{t}]"] + ([f'numerics.diffusion="{scheme}"'] if scheme else [])
+        scene = load_scene("scenarios/case3_disk.toml", case, over)
+        t0 = time.perf_counter()
+        sim = Simulation(scene, progress=False).run()
+        wall = time.perf_counter() - t0
+        d = sim.diagnostics
+        dif = sim.model.diffusion
+        per = wall / d["steps"]
+        base = per if base is None else base
+        extra = ""
+        if scheme == "implicit":
+            extra = (f", CG iterations/step {dif.iterations / max(dif.solves, 1):.1f} (max "
+                     f"{dif.max_stages - 1}), unconverged {dif.unconverged}, "
+                     f"max excursion {dif.max_excursion:.1e}")
+        elif scheme:
+            extra = f", evaluations/step <= {d['rkl2_max_stages']}"
+        print(f"{case:>6} {scheme or '':>9}: wall {wall:7.1f} s, {d['steps']} steps, "
+              f"{1e3 * per:6.1f} ms/step, x{per / base:5.2f} per step{extra}", flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--du", default="1e2,1e4,1e5,1e7")
     ap.add_argument("--explicit-max", type=float, default=1e7)
     ap.add_argument("--explicit-2d-max", type=float, default=1e5)
     ap.add_argument("--dambreak", action="store_true")
+    ap.add_argument("--case3", action="store_true")
+    ap.add_argument("--case3-t", type=float, default=200.0)
+    ap.add_argument("--case3-chebyshev-t", type=float, default=200.0)
     a = ap.parse_args()
     dus = [float(v) for v in a.du.split(",")]
     run_pool(1e2, "rkl2")              # compile (or load) the kernels outside the timings
     run_pool(1e2, "chebyshev")
     run_pool(1e2, "explicit")
+    run_pool(1e2, "implicit")
     line(dus, a.explicit_max)
     plane(dus, a.explicit_2d_max)
     if a.dambreak:
         dambreak()
+    if a.case3:
+        case3(a.case3_t, a.case3_chebyshev_t)
 
 
 if __name__ == "__main__":

@@ -6,8 +6,8 @@ import time
 
 
 def compile_kernels():
-    """Run tiny scenes that exercise every kernel: bed, friction, explicit and RKL2 tracer
-    diffusion, walls, open sections. Returns the wall time (s)."""
+    """Run tiny scenes that exercise every kernel: bed, friction, explicit, RKL2, Chebyshev
+    and implicit (CG) tracer diffusion, walls, open sections. Returns the wall time (s)."""
     from .runner import run_scene
     from .scenario.model import Scene
 
@@ -31,7 +31,9 @@ def compile_kernels():
         "output": {"times": [0.5], "grid_dx": 0.5},
     }
     pool = {**walls, "name": "warmup_chebyshev", "bed": {}, "numerics": {"dx": 0.25, "diffusion": "chebyshev"}}
-    for spec in (walls, channel, pool):
+    implicit = {**pool, "name": "warmup_implicit",
+                "numerics": {"dx": 0.25, "diffusion": "implicit"}}
+    for spec in (walls, channel, pool, implicit):
         run_scene(Scene.model_validate(spec), progress=False)   # grid interpolation too
     return time.perf_counter() - t0
 

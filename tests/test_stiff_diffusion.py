@@ -210,14 +210,17 @@ def test_plane_rkl2_stage_count_covers_the_diffusion_number():
 
 # ----------------------------------------------------------------- open sections, runs
 
+@pytest.mark.parametrize("scheme", ["chebyshev", "implicit"])
 @pytest.mark.parametrize("du", [50.0, 2000.0])
-def test_open_channel_chebyshev_against_ogata_banks_and_the_balance(du):
-    """Paper case 2 (inflow of C = 1, outflow) with the Chebyshev scheme, at its Du = 50
-    and at 2000 (dt = 200 s against an explicit 4 s): the exact unit step within the 5 %
-    L1 of the explicit test, C in [0, 1], and the solute balance across the open sections
+def test_open_channel_against_ogata_banks_and_the_balance(du, scheme):
+    """Paper case 2 (inflow of C = 1, outflow) with the Chebyshev scheme and the implicit
+    one (backward Euler by CG, tests/test_implicit_diffusion.py), at its Du = 50 and at
+    2000 (dt = 200 s against an explicit 4 s): the exact unit step within the 5 % L1 of
+    the explicit test, C in [0, 1], and the solute balance across the open sections
+    (buffers are fixed values; what the fluid gains or loses is ``diffusive_exchange``)
     closing to round-off."""
     scene = load_scene("scenarios/case2_unit_step.toml", "du50",
-                       [f"tracer.C.Du={du}", 'numerics.diffusion="chebyshev"'])
+                       [f"tracer.C.Du={du}", f'numerics.diffusion="{scheme}"'])
     r = run_scene(scene, progress=False)
     x, c = r.particle_array("x")[:, -1], r.particle_array("C")[:, -1]
     ok = np.isfinite(x)

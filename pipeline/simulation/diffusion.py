@@ -21,7 +21,33 @@ every eigenvalue of dt L lies in [-beta, 0].
   scheme for stiff cases (Du h^-2 dt >> 1). exp(dt L) has no negative entries (a_ij >= 0):
   no new extrema, beyond the 1e-12 of the truncation. The polynomial is normalised to 1 at
   0, so the solute mass is kept to round-off; with open sections, buffers are fixed
-  values and the series is the exact solution of the affine problem to the same 1e-12.
+  values and the series is the exact solution of the affine problem to the same 1e-12;
+- ``"implicit"``: after each step, backward Euler at the new positions,
+
+      (I - dt L) C_new = C_old,
+
+  solved by conjugate gradients (Hestenes and Stiefel 1952; Saad, Iterative Methods for
+  Sparse Linear Systems, 2003, alg. 9.1) in the inner product sum_i m_i u_i v_i, in which
+  L is symmetric (m_i a_ij = m_j a_ji), from C_old, with Jacobi preconditioning plus a
+  coarse level on aggregates of ``coarse`` x h (``coarse = 0``: Jacobi alone), on the
+  operator gathered once per step into a sparse matrix (``sph.transport.diffusion_pairs``,
+  ``sph.implicit``); stopped at max_i |r_i| <= tol max_i |C_old,i| (max norm; ``tol`` as
+  above, 1e-12), which bounds the error in C by the same amount since I - dt L is an
+  M-matrix with ||(I - dt L)^-1||_inf <= 1. Unconditionally stable and L-stable (every
+  mode decays, the stiff ones to about 1 / (dt lambda) per step), no new extrema (the
+  inverse has no negative entries), mass kept to round-off at every iteration (the
+  preconditioned residual's M-mean is removed: ``sph.implicit``). First order in time:
+  a mode of rate lambda is multiplied by 1 / (1 + dt lambda) instead of exp(-dt lambda),
+  an error up to 0.2 of its amplitude where dt lambda is 1 to 4. So it is accurate where
+  Du dt / h^2 >> 1 only for what it converges to, the equilibrium (the slow modes, with
+  dt lambda << 1, and the quasi-steady profile between fixed buffer values; the fast ones
+  are gone within a few steps instead of one); where Du dt / h^2 is small, or the
+  transient of the resolved modes matters, use "explicit" (or "chebyshev", exact at
+  frozen positions). Cost: two neighbour passes to gather the matrix, then one sparse
+  product per CG iteration: in case 3 (beta = 1,700) 51 a step (180 with Jacobi alone),
+  against 5 sqrt(beta) = 210 neighbour sums for Chebyshev. ``max_stages`` records the
+  largest iteration count of a step (+1, the first residual), ``iterations`` and
+  ``solves`` the totals.
 
 With open sections, what a step's diffusion moves across them is accumulated in
 ``open.diffusive_exchange`` (pairs inside the fluid cancel), so the solute balance closes.
@@ -29,29 +55,46 @@ With open sections, what a step's diffusion moves across them is accumulated in
 import numpy as np
 
 from ..sph.ghosts import sync_ghost_field
+from ..sph.implicit import cg_solve, cholesky, coarse_band, coarse_matrix, csr_offsets
 from ..sph.integrate import kick_scalar
-from ..sph.transport import (chebyshev_coefficients, chebyshev_stage, diffusion_rate,
-                             rkl2_coefficients, rkl2_stage, rkl2_stages)
+from ..sph.transport import (chebyshev_coefficients, chebyshev_stage, diffusion_pairs,
+                             diffusion_rate, rkl2_coefficients, rkl2_stage, rkl2_stages)
 
 _WORK = ("y0", "y1", "y2", "yn", "ly0", "ly1")
 
-SCHEMES = ("explicit", "rkl2", "chebyshev")
+SCHEMES = ("explicit", "rkl2", "chebyshev", "implicit")
 
 
 class Diffusion:
     """The tracers' diffusivities and the scheme; ``max_stages`` records the largest number
-    of rate evaluations in one step (RKL2 stages, or Chebyshev terms), ``max_beta`` the
-    largest diffusion number of a step (super-time-stepped schemes)."""
+    of rate evaluations in one step (RKL2 stages, Chebyshev terms, or CG iterations),
+    ``max_beta`` the largest diffusion number of a step (schemes applied after the step).
+    The implicit scheme also counts ``iterations`` (CG iterations of all its solves),
+    ``solves``, ``unconverged`` (solves stopped by the iteration cap), ``max_residual``
+    (the largest final max |r| / max |C_old|: tol, or the round-off floor where CG broke
+    down below it) and ``max_excursion`` (how far a solve's C
+    fell outside the range of C_old, below or above, before ``keep_bounds``; units of C)."""
 
-    def __init__(self, scheme, du, capacity, tol=1e-12):
+    def __init__(self, scheme, du, capacity, tol=1e-12, coarse=3.0, max_coarse=400):
         if scheme not in SCHEMES:
             raise ValueError(f"unknown diffusion scheme {scheme!r}: one of {SCHEMES}")
         self.scheme = scheme
         self.du = np.asarray(du, float)
         self.tol = float(tol)
         self.work = {k: np.zeros(capacity) for k in _WORK}
+        self.row = np.zeros(capacity + 1, np.int64)       # the implicit scheme's matrix
+        self.coarse = float(coarse)       # aggregate size / h (0: Jacobi alone)
+        self.max_coarse = int(max_coarse)
+        self.agg = np.full(capacity, -1, np.int64)
+        self.cols = np.zeros(0, np.int64)
+        self.vals = np.zeros(0)
         self.max_stages = 0
         self.max_beta = 0.0
+        self.iterations = 0
+        self.solves = 0
+        self.unconverged = 0
+        self.max_residual = 0.0
+        self.max_excursion = 0.0
 
     @property
     def explicit(self):
@@ -59,6 +102,8 @@ class Diffusion:
 
     def grow(self, capacity):
         self.work = {k: np.zeros(capacity) for k in _WORK}
+        self.row = np.zeros(capacity + 1, np.int64)
+        self.agg = np.full(capacity, -1, np.int64)
 
     def step_du(self):
         """The Du that limits the time step (0 when super-time-stepped)."""
@@ -112,11 +157,16 @@ class Diffusion:
         for k in range(self.du.size):
             if self.du[k] <= 0.0:
                 continue
-            beta = self.diffusion_number(model, k, dt)
+            if self.scheme == "implicit":
+                beta = self._assemble(model, k, dt)
+            else:
+                beta = self.diffusion_number(model, k, dt)
             self.max_beta = max(self.max_beta, beta)
             mass0 = float(np.dot(fluid_m, p.conc[k, :n]))
             if self.scheme == "rkl2":
                 self._rkl2(model, k, dt, beta)
+            elif self.scheme == "implicit":
+                self._implicit(model, k, dt, beta)
             else:
                 self._chebyshev(model, k, dt, beta)
             if model.open:
@@ -176,6 +226,91 @@ class Diffusion:
         new = acc[:n][fluid]
         mass0 = None if model.open else float(np.dot(p.m[:n][fluid], c[fluid]))
         c[fluid] = keep_bounds(new, p.m[:n][fluid], lo, hi, mass0)
+
+    def cg_max_iterations(self, beta):
+        """The iteration cap of a solve: twice the CG bound for the condition number
+        1 + beta, 2 ((sqrt(1 + beta) / 2) ln(2 / tol)), plus 50."""
+        return int(np.sqrt(1.0 + beta) * np.log(2.0 / self.tol)) + 50
+
+    def _assemble(self, model, k, dt):
+        """Tracer k's operator at the current positions as a sparse matrix
+        (``sph.transport.diffusion_pairs``: a counting pass that also gives d_i, then a
+        filling pass) into ``row``, ``cols``, ``vals``; returns beta = 2 dt max_i d_i."""
+        p = model.p
+        n = p.n
+        d = self.work["ly0"]
+        diffusion_pairs(n, p.state, model.cells, p.src, self.du[k], 1, self.row, self.cols,
+                        self.vals, d)
+        nnz = int(csr_offsets(n, self.row))
+        if nnz > self.vals.size:
+            self.cols = np.zeros(int(1.5 * nnz) + 16, np.int64)
+            self.vals = np.zeros(int(1.5 * nnz) + 16)
+        diffusion_pairs(n, p.state, model.cells, p.src, self.du[k], 2, self.row, self.cols,
+                        self.vals, d)
+        return 2.0 * dt * float(d[:n].max()) if n else 0.0
+
+    def _coarse(self, model, fluid, dt):
+        """The coarse level of the preconditioner: the fluid particles grouped into square
+        aggregates of side ``coarse`` x the median h (larger where that makes more than
+        ``max_coarse`` of them), numbered along the axis with fewer of them first (a
+        narrow band), in ``agg``; returns the band of the Cholesky factor of
+        A_c = R S R^T (``sph.implicit.coarse_matrix``), empty for Jacobi alone."""
+        p = model.p
+        n = p.n
+        if self.coarse <= 0.0 or not fluid.any():
+            return np.zeros((0, 1))
+        x = p.state.x[:n][fluid].reshape(int(fluid.sum()), -1)
+        side = self.coarse * float(np.median(p.h[:n][fluid]))
+        while True:
+            cell = np.floor((x - x.min(axis=0)) / side).astype(np.int64)
+            fast = int(np.argmin(cell.max(axis=0)))            # the shorter axis
+            key = cell[:, 0] if x.shape[1] == 1 else (
+                cell[:, 1 - fast] * (cell[:, fast].max() + 1) + cell[:, fast])
+            keys, inv = np.unique(key, return_inverse=True)
+            if keys.size <= self.max_coarse:
+                break
+            side *= 1.05 * (keys.size / self.max_coarse) ** (1.0 / x.shape[1])
+        self.agg[:n] = -1
+        self.agg[:n][fluid] = inv
+        bw = coarse_band(n, p.kind, self.row, self.cols, self.agg)
+        ac = np.zeros((keys.size, bw + 1))
+        coarse_matrix(n, p.kind, p.m, self.row, self.cols, self.vals, dt, self.agg, ac)
+        if not cholesky(ac):           # A_c is R S R^T, S SPD: only round-off could do it
+            return np.zeros((0, 1))
+        return ac
+
+    def _implicit(self, model, k, dt, beta):
+        """C <- (I - dt L)^-1 C (backward Euler) by Jacobi-preconditioned CG
+        (``sph.implicit.cg_solve``) on the matrix of ``_assemble``, from C and to
+        max |r| <= tol max |C|; then ``keep_bounds`` (what it removes is at most that
+        tolerance: ``max_excursion``)."""
+        p = model.p
+        n = p.n
+        if beta <= 0.0:
+            return
+        w = self.work
+        c = p.conc[k]
+        fluid = p.kind[:n] == 0
+        fixed = p.kind[:n] > 0
+        cf = c[:n][fluid]
+        lo = min(cf.min(), c[:n][fixed].min()) if fixed.any() else cf.min()
+        hi = max(cf.max(), c[:n][fixed].max()) if fixed.any() else cf.max()
+        closed = not model.open
+        mass0 = float(np.dot(p.m[:n][fluid], cf)) if closed else None
+        chol = self._coarse(model, fluid, dt)
+        it, res, status = cg_solve(n, p.kind, p.m, self.row, self.cols, self.vals, c, dt, self.tol,
+                           self.cg_max_iterations(beta), closed, w["y0"], w["y1"], w["y2"],
+                           w["yn"], w["ly1"], self.agg, chol, np.zeros(chol.shape[0]))
+        self.iterations += it
+        self.solves += 1
+        self.max_stages = max(self.max_stages, it + 1)   # +1: the first residual
+        self.max_residual = max(self.max_residual, res)
+        if status == 1:
+            self.unconverged += 1
+        new = c[:n][fluid]
+        self.max_excursion = max(self.max_excursion, lo - float(new.min()),
+                                 float(new.max()) - hi)
+        c[:n][fluid] = keep_bounds(new, p.m[:n][fluid], lo, hi, mass0)
 
 
 def keep_bounds(c, m, lo, hi, mass=None):

@@ -18,11 +18,17 @@ from .neighbours import CellGrid
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_reach):
-    """(sum_j a_ij (C_j - C_i), sum_j a_ij) over the neighbours of fluid particle i, with
-    a_ij = -(m_j / (rho_i rho_j)) (4 K_i K_j / (K_i + K_j)) F_ij >= 0 (dW/dr <= 0): the rate
-    and the diagonal of the operator. x_ij . grad_i W = r dW/dr in any dimension, so F_ij is
-    a scalar of r alone."""
+def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_reach,
+               mode, n, src, cols, vals, k0):
+    """(sum_j a_ij (C_j - C_i), sum_j a_ij, pairs) over the neighbours of fluid particle i,
+    with a_ij = -(m_j / (rho_i rho_j)) (4 K_i K_j / (K_i + K_j)) F_ij >= 0 (dW/dr <= 0): the
+    rate and the diagonal of the operator. x_ij . grad_i W = r dW/dr in any dimension, so
+    F_ij is a scalar of r alone.
+
+    ``mode`` 0: the sums only (``n .. k0`` unread); 1: also count the pairs whose column,
+    a ghost j >= n folded onto the particle it mirrors (``src[j]``), is not i itself (a
+    ghost of i adds a_ij (C_i - C_i) = 0); 2: write those columns and a_ij into ``cols``
+    and ``vals`` from index ``k0`` on (one row of the operator as a sparse matrix)."""
     pi = point(x, i)
     hi = h[i]
     rhoi = rho[i]
@@ -30,6 +36,7 @@ def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_rea
     ci = conc[i]
     s = 0.0
     d = 0.0
+    pairs = 0
     radius = 2.0 * max(hi, h_reach)
     r0, r1 = row_range(grid, pi, radius)
     for row in range(r0, r1 + 1):
@@ -52,17 +59,22 @@ def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_rea
                 w = m[j] / (rhoi * rho[j]) * (4.0 * ki * kj / (ki + kj))
                 s += w * (ci - conc[j]) * f
                 d -= w * f
-    return s, d
+                if mode > 0:
+                    col = src[j] if j >= n else j
+                    if col != i:
+                        if mode == 2:
+                            cols[k0 + pairs] = col
+                            vals[k0 + pairs] = -w * f
+                        pairs += 1
+    return s, d, pairs
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def diffusion_rate(n, p, cells, conc, du, dcdt, diagonal=False):
-    """Write DC/Dt of one tracer (concentration ``conc``, uniform ``du``) into ``dcdt``;
-    with ``diagonal``, write d_i = sum_j a_ij instead (the rate is sum_j a_ij (C_j - C_i)).
-
-    By Gershgorin every eigenvalue of the operator lies in [-2 max_i d_i, 0] (they are
-    real: m_i a_ij is symmetric), so 2 dt max_i d_i bounds the stiffness of a step of
-    length dt, and forward Euler is stable for dt <= 1 / max_i d_i."""
+def _operator_pass(n, p, cells, conc, du, out, mode, src, row, cols, vals):
+    """One pass over the fluid particles' neighbours (``_pair_sums``): ``mode`` 0, the
+    rate into ``out``; 3, the diagonal sums d_i into ``out``; 1, d_i into ``out`` and the
+    pair counts into ``row[i + 1]``; 2, the pairs into ``cols``, ``vals`` from ``row[i]``
+    on (``out`` unwritten). Arrays a mode does not use are not read."""
     # one field per statement: a parallel loop loses its writes to arrays taken from a
     # named tuple in one tuple assignment (numba 0.68)
     kind = p.kind
@@ -79,14 +91,52 @@ def diffusion_rate(n, p, cells, conc, du, dcdt, diagonal=False):
     lo = cells.grid.lo
     cw = cells.grid.cw
     shape = cells.grid.shape
+    pair_mode = mode if mode < 3 else 0
     for i in prange(n):
-        if kind[i] != 0:          # buffers keep their imposed concentration
-            dcdt[i] = 0.0
+        if kind[i] != 0:          # buffers keep their imposed concentration (empty rows)
+            if mode != 2:
+                out[i] = 0.0
+            if mode == 1:
+                row[i + 1] = 0
             continue
         grid = CellGrid(lo, cw, shape)
-        s, d = _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du,
-                          reach[cell_of[i]])
-        dcdt[i] = d if diagonal else s
+        k0 = row[i] if mode == 2 else 0
+        s, d, pairs = _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du,
+                                 reach[cell_of[i]], pair_mode, n, src, cols, vals, k0)
+        if mode == 0:
+            out[i] = s
+        elif mode != 2:
+            out[i] = d
+        if mode == 1:
+            row[i + 1] = pairs
+
+
+@njit(cache=True, nogil=True)
+def diffusion_rate(n, p, cells, conc, du, dcdt, diagonal=False):
+    """Write DC/Dt of one tracer (concentration ``conc``, uniform ``du``) into ``dcdt``;
+    with ``diagonal``, write d_i = sum_j a_ij instead (the rate is sum_j a_ij (C_j - C_i)).
+
+    By Gershgorin every eigenvalue of the operator lies in [-2 max_i d_i, 0] (they are
+    real: m_i a_ij is symmetric), so 2 dt max_i d_i bounds the stiffness of a step of
+    length dt, and forward Euler is stable for dt <= 1 / max_i d_i."""
+    order = cells.order           # stands in for the sparse-matrix arrays, unread here
+    _operator_pass(n, p, cells, conc, du, dcdt, 3 if diagonal else 0, order, order, order,
+                   cells.hmax)
+
+
+@njit(cache=True, nogil=True)
+def diffusion_pairs(n, p, cells, src, du, mode, row, cols, vals, d):
+    """The operator of one tracer (uniform ``du``) at the current positions as a sparse
+    matrix over the active particles, (L C)_i = sum_k vals[k] (C[cols[k]] - C_i) for
+    row[i] <= k < row[i + 1] (fluid rows; a ghost's column is the particle it mirrors,
+    ``src``; buffers keep their columns: fixed values). ``mode`` 1: count, row[i + 1] =
+    the pairs of row i, and d_i = sum_j a_ij into ``d`` (as ``diffusion_rate(...,
+    diagonal=True)``); then ``row`` is made cumulative (``implicit.csr_offsets``) and
+    ``mode`` 2 writes ``cols`` and ``vals``. The terms are those of ``diffusion_rate`` in
+    its order, so the matrix gives its rate to round-off without the neighbour search."""
+    # the rate's sum is not used: rho stands in for a concentration (a field over the
+    # particles and their ghosts)
+    _operator_pass(n, p, cells, p.rho, du, d, mode, src, row, cols, vals)
 
 
 def rkl2_stages(dt, dt_explicit):
