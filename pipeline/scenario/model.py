@@ -31,13 +31,12 @@ from .sections import (
     Tracer,
     TracerName,
     TracerRegion,
-    Wall,
     WaterRegion,
     _Model,
     inside,
-    segments_cross,
 )
 from .series import SeriesX, Table, TimeTable
+from .walls import Wall, wall_issues
 
 __all__ = ["Scene"]
 
@@ -65,25 +64,6 @@ def _check(issues: list, loc: tuple, spec: Any, a: float, b: float,
 
 def _canon(spec: Any) -> Any:
     return None if spec is None else SeriesX.of(spec).canonical()
-
-
-def _proper_cross(s, t, tol: float) -> bool:
-    """Whether segments s and t (x_a, y_a, x_b, y_b) cross or overlap, more than touch at
-    an end of one of them (a T-junction or a shared vertex)."""
-    a, b, c, d = s[:2], s[2:], t[:2], t[2:]
-    if not segments_cross(a, b, c, d, tol):
-        return False
-
-    def orient(p, q, r):
-        return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
-
-    o = [orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)]
-    if all(abs(v) <= tol for v in o):           # collinear: overlap longer than a point?
-        ux, uy = b[0] - a[0], b[1] - a[1]
-        uu = ux * ux + uy * uy
-        sc = sorted(((q[0] - a[0]) * ux + (q[1] - a[1]) * uy) / uu for q in (c, d))
-        return min(1.0, sc[1]) - max(0.0, sc[0]) > 1e-12
-    return all(abs(v) > tol for v in o)         # an end on the other segment: touching
 
 
 class Scene(_Model):
@@ -176,38 +156,7 @@ class Scene(_Model):
         return self
 
     def _wall_issues(self) -> list[tuple[tuple, Any, str]]:
-        """Walls ([[case.walls]]) are for a 2D box: inside it, and no two crossing."""
-        issues: list[tuple[tuple, Any, str]] = []
-        if not self.walls:
-            return issues
-        if self.domain.y is None:
-            return [(("walls",), ..., "walls along segments ([[case.walls]]) are for a 2D "
-                     "scene: give domain.y = [y_min, y_max] (a 1D channel has walls at its "
-                     "ends: domain.left / domain.right = \"wall\")")]
-        (x0, x1), (y0, y1) = self.domain.x, self.domain.y
-        for k, w in enumerate(self.walls):
-            key = "polygon" if w.closed else "line"
-            v = w.vertices
-            out = [i for i, (x, y) in enumerate(v)
-                   if not (inside((x, x), (x0, x1)) and inside((y, y), (y0, y1)))]
-            if out:
-                issues.append((("walls", k, key), [list(map(float, q)) for q in v],
-                               f"vertices {out} lie outside the domain [{x0!r}, {x1!r}] x "
-                               f"[{y0!r}, {y1!r}]"))
-        scale = max(1.0, abs(x0), abs(x1), abs(y0), abs(y1))
-        tol = 1e-12 * scale * scale
-        segs = [w.segments() for w in self.walls]
-        for a in range(len(segs)):
-            for b in range(a + 1, len(segs)):
-                hit = next(((i, j) for i, s in enumerate(segs[a]) for j, t in enumerate(segs[b])
-                            if _proper_cross(s, t, tol)), None)
-                if hit is not None:
-                    w = self.walls[b]
-                    issues.append((("walls", b, "polygon" if w.closed else "line"),
-                                   [list(map(float, q)) for q in w.vertices],
-                                   f"segment {hit[1]} crosses segment {hit[0]} of walls[{a}] "
-                                   f"(walls may touch, not cross)"))
-        return issues
+        return wall_issues(self.walls, self.domain)
 
     def _boundary_issues(self, side: str) -> list[tuple[tuple, Any, str]]:
         """What is wrong with the open boundary table of one side."""

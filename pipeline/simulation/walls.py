@@ -102,7 +102,7 @@ def _split_at_touching_ends(segs, owner, tol):
 
 def _segment_distance(s, t):
     """Distance between segments s and t (rows x_a, y_a, x_b, y_b)."""
-    from ..scenario.sections import segments_cross
+    from ..scenario.walls import segments_cross
 
     if segments_cross(s[:2], s[2:], t[:2], t[2:], 0.0):
         return 0.0
