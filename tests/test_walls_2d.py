@@ -203,6 +203,21 @@ def test_oblique_end_wall_reverses_the_momentum_along_the_basin():
     assert _inside_polygon(poly, p.x[: p.n, 0], p.x[: p.n, 1]).all()
 
 
+def test_no_particle_gets_behind_an_oblique_bank():
+    """Sloshing water in the box with a bank cutting its north-west corner at 26 degrees
+    (a line, dry on its left): no water starts behind it and none gets there over 2 s
+    (the images alone hold it: no reflection by the safety net, measured); volume exact."""
+    bank = [[0.0, 0.63], [0.77, 1.0]]
+    scene = _scene(walls=[{"line": bank, "dry": "left"}], tracer={},
+                   output={"times": [0.5, 1.0, 1.5, 2.0]})
+    r = run_scene(scene, progress=False)
+    x, y = r.particle_array("x"), r.particle_array("y")
+    behind = (x < 0.77) & (y > 0.63 + (0.37 / 0.77) * x)
+    assert np.isfinite(x[:, 0]).all() and not behind.any()
+    vol = np.array(r.diagnostics["water_volume"])
+    assert np.abs(vol / vol[0] - 1.0).max() < 1e-13
+
+
 def _lake(walls):
     return _scene(domain={"x": [0.0, 2.0], "y": [0.0, 1.0]},
                   water=[{"x": [0.0, 2.0], "depth": 0.5}], walls=walls, tracer={},
