@@ -16,7 +16,9 @@ the four walls, no output files. Meshes: ``cross`` (default) is
 ``anuga.rectangular_cross_domain`` (n_x x n_y rectangles cut into 4 triangles; a mesh
 symmetric about y = 2.5 m, so the symmetry measures the scheme, not the mesh) and
 ``area`` is ``anuga.create_domain_from_regions`` with a maximum triangle area (an
-unstructured Triangle mesh). SPH: the scene as it is at ``numerics.dx`` in ``--sph-dx``.
+unstructured Triangle mesh). SPH: the scene as it is at ``numerics.dx`` in ``--sph-dx``
+(with the scene's particle splitting, so ``n`` counts the fluid particles at the judged
+time and ``n0`` those at t = 0; ANUGA: triangles, both).
 
 Wall time: the solve only (ANUGA's ``evolve`` loop; SPH's ``Simulation.run`` after a short
 untimed warm-up that loads numba's cache); the set-up (mesh, quantities; building the
@@ -59,7 +61,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 SCENE = ROOT / "scenarios" / "case6_mound.toml"
 WET = 1e-3  # m: a grid point is wet above this depth
 
-COLUMNS = ["method", "scheme", "mesh", "resolution_m", "n", "steps", "wall_s", "cpu_s",
+COLUMNS = ["method", "scheme", "mesh", "resolution_m", "n", "n0", "steps", "wall_s", "cpu_s",
            "setup_s", "rel_l1_ref", "rel_l1_successive", "vol_err", "asym_max", "asym_rel_l1",
            "h_min", "h_max", "t_end", "grid_dx", "reference", "threads", "machine", "date",
            "anuga_version", "pipeline_version", "notes"]
@@ -139,6 +141,7 @@ def run_anuga(scene, n_triangles, mesh, t_end, xg, yg):
     hg = _sample_nodes(domain, xg, yg)
     return dict(method="ANUGA", scheme=f"DE0/anuga-{anuga.__version__}", mesh=mesh,
                 resolution_m=res, n=int(domain.get_number_of_triangles()),
+                n0=int(domain.get_number_of_triangles()),
                 steps=int(getattr(domain, "number_of_steps", -1)), wall_s=wall_s, cpu_s=cpu_s,
                 setup_s=setup, vol_err=(v1 - v0) / v0, h_min=float(h_c.min()),
                 h_max=float(h_c.max()), notes=desc), np.clip(hg, 0.0, None)
@@ -181,6 +184,7 @@ def run_sph(dx, t_end, grid_dx, warm=True):
                        scene_grid_y(scene))
     sim.output_writers["memory"] = mem
     setup = time.perf_counter() - t0
+    n0 = int((sim.model.p.kind[:sim.model.p.n] == 0).sum())
     t1, c1 = time.perf_counter(), time.process_time()
     sim.run()
     wall_s, cpu_s = time.perf_counter() - t1, time.process_time() - c1
@@ -189,7 +193,7 @@ def run_sph(dx, t_end, grid_dx, warm=True):
     hp = np.asarray(mem.particles["h"][-1])
     vol = d["water_volume"]
     return dict(method="SPH", scheme="this project", mesh="particles", resolution_m=dx,
-                n=int(hp.size), steps=int(d["steps"]), wall_s=wall_s, cpu_s=cpu_s, setup_s=setup,
+                n=int(hp.size), n0=n0, steps=int(d["steps"]), wall_s=wall_s, cpu_s=cpu_s, setup_s=setup,
                 vol_err=(vol[-1] - vol[0]) / vol[0], h_min=float(hp.min()),
                 h_max=float(hp.max()), notes=f"h capped at t_end: {d['h_capped'][-1]}"), \
         np.clip(hg, 0.0, None)
@@ -225,7 +229,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sph-dx", type=float, nargs="+", default=[0.1, 0.05],
-                    help="SPH particle spacings (m); 0.025 adds a run of about 5 min")
+                    help="SPH particle spacings (m); 0.025 adds a long run (30 min and more "
+                    "on a shared 2-core machine)")
     ap.add_argument("--anuga-triangles", type=int, nargs="+", default=[2000, 8000, 32000],
                     help="about how many triangles per ANUGA mesh")
     ap.add_argument("--ref-triangles", type=int, default=128000,
