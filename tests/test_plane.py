@@ -63,6 +63,45 @@ def test_still_water_over_a_flat_bed_stays_still():
     np.testing.assert_allclose(r.particle_array("h")[:, -1], 0.5, rtol=1e-12)
 
 
+def test_square_lattice_is_stable_at_the_plane_default_h():
+    """Still water over a flat bed, positions perturbed by 1e-5 dx: at the plane's default
+    h = 1.2 dx the perturbation decays (measured max |v| 1.7e-5 at 2 s, 4e-6 m/s at 8 s);
+    at the paper's 1.3 the square lattice is unstable (4.9e-2 m/s at 8 s), which is why a
+    plane scene defaults to 1.2 (``Scene._plane_defaults``)."""
+    def max_speed(over):
+        spec = {"name": "still", "domain": {"x": [0.0, 5.0], "y": [0.0, 5.0]},
+                "water": [{"x": [0.0, 5.0], "depth": 1.0}],
+                "numerics": {"dx": 0.1, **over}, "output": {"times": [8.0]}}
+        sim = Simulation(Scene.model_validate(spec), progress=False)
+        m = sim.model
+        n = m.p.n
+        m.p.x[:n] += 1e-5 * np.random.default_rng(0).standard_normal((n, 2))
+        sim.run()
+        return float(np.hypot(m.p.v[:n, 0], m.p.v[:n, 1]).max()), sim.model.scene
+
+    v12, scene = max_speed({})
+    assert scene.numerics.h_factor == 1.2
+    assert v12 < 2e-5                            # decays from ~1e-4 m/s in the first steps
+    v13, _ = max_speed({"h_factor": 1.3})
+    assert v13 > 100 * v12
+
+
+def test_lake_at_rest_over_the_cone_stays_still_after_relaxation():
+    """The 2D lake at rest over case 6's cone (surface 1.2 m, 0.2 m over the apex), relaxed
+    for 2 s: max |v| stays below 1e-4 m/s to 10 s (measured 3.8e-5). Known limit, not
+    tested here: near the apex, where the smoothed cone curves most, a mode grows after
+    about 12 s (9e-3 m/s at 16 s); the plain start holds 1e-3 to 16 s only
+    (scenarios/lake_at_rest_2d.toml reports both at 20 s)."""
+    scene = load_scene("scenarios/lake_at_rest_2d.toml", "mound_relaxed",
+                       ["output.times=[5.0, 10.0]"])
+    r = run_scene(scene, progress=False)
+    speed = np.hypot(r.particle_array("u"), r.particle_array("v"))
+    assert np.nanmax(speed[:, -1]) < 1e-4
+    assert np.nanmax(speed) < 1e-4
+    eta = r.particle_array("eta")
+    assert np.nanmax(np.abs(eta - 1.2)) < 5e-3
+
+
 def test_plane_bed_gradient_is_exact():
     m = build_model(_box(bed={"elevation": "0.03 * x - 0.02 * y"},
                          water=[{"x": [0.0, 2.0], "surface": 1.0}]))

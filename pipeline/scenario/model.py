@@ -66,6 +66,10 @@ def _canon(spec: Any) -> Any:
     return None if spec is None else SeriesX.of(spec).canonical()
 
 
+#: ``numerics.h_factor`` in a plane unless a scene gives it (``Scene._plane_defaults``)
+PLANE_H_FACTOR = 1.2
+
+
 class Scene(_Model):
     """One validated case: everything a run needs."""
 
@@ -86,6 +90,21 @@ class Scene(_Model):
     walls: tuple[Wall, ...] = ()
 
     _source: Optional[str] = PrivateAttr(default=None)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _plane_defaults(cls, data: Any) -> Any:
+        """Defaults that depend on the dimension: ``numerics.h_factor`` is 1.2 in a plane
+        where the scene does not give it (1.3, the paper's, on a line). A square lattice
+        of cubic-spline particles at h = 1.3 dx is unstable in 2D: still water over a flat
+        bed with positions perturbed by 1e-5 dx grows to max |v| = 4.9e-2 m/s in 8 s
+        (1.25: grows too; 1.5: 6.6e-2), while at 1.2 it decays to 4e-6 m/s."""
+        if isinstance(data, dict):
+            dom, num = data.get("domain"), data.get("numerics")
+            if isinstance(dom, dict) and dom.get("y") is not None and isinstance(num, dict) \
+                    and "h_factor" not in num:
+                data = {**data, "numerics": {**num, "h_factor": PLANE_H_FACTOR}}
+        return data
 
     @model_validator(mode="after")
     def _cross_check(self) -> "Scene":
