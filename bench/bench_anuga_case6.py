@@ -193,7 +193,8 @@ def run_sph(dx, t_end, grid_dx, warm=True):
     hp = np.asarray(mem.particles["h"][-1])
     vol = d["water_volume"]
     return dict(method="SPH", scheme="this project", mesh="particles", resolution_m=dx,
-                n=int(hp.size), n0=n0, steps=int(d["steps"]), wall_s=wall_s, cpu_s=cpu_s, setup_s=setup,
+                n=int(hp.size), n0=n0, steps=int(d["steps"]), wall_s=wall_s, cpu_s=cpu_s,
+                setup_s=setup,
                 vol_err=(vol[-1] - vol[0]) / vol[0], h_min=float(hp.min()),
                 h_max=float(hp.max()), notes=f"h capped at t_end: {d['h_capped'][-1]}"), \
         np.clip(hg, 0.0, None)
