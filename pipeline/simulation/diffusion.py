@@ -55,7 +55,7 @@ With open sections, what a step's diffusion moves across them is accumulated in
 import numpy as np
 
 from ..sph.ghosts import sync_ghost_field
-from ..sph.implicit import cg_solve, cholesky, coarse_band, coarse_matrix, csr_offsets
+from ..sph.implicit import cg_solve, cholesky, coarse_band, coarse_matrix, csr_compact
 from ..sph.integrate import kick_scalar
 from ..sph.transport import (chebyshev_coefficients, chebyshev_stage, diffusion_pairs,
                              diffusion_rate, rkl2_coefficients, rkl2_stage, rkl2_stages)
@@ -88,6 +88,9 @@ class Diffusion:
         self.agg = np.full(capacity, -1, np.int64)
         self.cols = np.zeros(0, np.int64)
         self.vals = np.zeros(0)
+        self.cap = 16                     # slots per row of the one-pass gathering
+        self.cols_pad = np.zeros(0, np.int64)
+        self.vals_pad = np.zeros(0)
         self.max_stages = 0
         self.max_beta = 0.0
         self.iterations = 0
@@ -233,20 +236,27 @@ class Diffusion:
         return int(np.sqrt(1.0 + beta) * np.log(2.0 / self.tol)) + 50
 
     def _assemble(self, model, k, dt):
-        """Tracer k's operator at the current positions as a sparse matrix
-        (``sph.transport.diffusion_pairs``: a counting pass that also gives d_i, then a
-        filling pass) into ``row``, ``cols``, ``vals``; returns beta = 2 dt max_i d_i."""
+        """Tracer k's operator at the current positions as a sparse matrix into ``row``,
+        ``cols``, ``vals``: one neighbour pass into rows of ``cap`` slots
+        (``sph.transport.diffusion_pairs``, again with more slots where a row is longer),
+        then the gaps closed (``sph.implicit.csr_compact``); returns beta = 2 dt max d_i."""
         p = model.p
         n = p.n
         d = self.work["ly0"]
-        diffusion_pairs(n, p.state, model.cells, p.src, self.du[k], 1, self.row, self.cols,
-                        self.vals, d)
-        nnz = int(csr_offsets(n, self.row))
+        while True:
+            if self.cols_pad.size < n * self.cap:
+                self.cols_pad = np.zeros(n * self.cap, np.int64)
+                self.vals_pad = np.zeros(n * self.cap)
+            longest = diffusion_pairs(n, p.state, model.cells, p.src, self.du[k], self.cap,
+                                      self.row, self.cols_pad, self.vals_pad, d)
+            if longest <= self.cap:
+                break
+            self.cap = int(1.25 * longest) + 1
+        nnz = int(self.row[1:n + 1].sum())
         if nnz > self.vals.size:
-            self.cols = np.zeros(int(1.5 * nnz) + 16, np.int64)
-            self.vals = np.zeros(int(1.5 * nnz) + 16)
-        diffusion_pairs(n, p.state, model.cells, p.src, self.du[k], 2, self.row, self.cols,
-                        self.vals, d)
+            self.cols = np.zeros(int(1.25 * nnz) + 16, np.int64)
+            self.vals = np.zeros(int(1.25 * nnz) + 16)
+        csr_compact(n, self.row, self.cap, self.cols_pad, self.vals_pad, self.cols, self.vals)
         return 2.0 * dt * float(d[:n].max()) if n else 0.0
 
     def _coarse(self, model, fluid, dt):

@@ -12,7 +12,7 @@ lie in [1, 1 + beta], beta = 2 dt max_i d_i, d_i = sum_j a_ij) and CG applies in
 M-weighted inner product <u, v> = sum_i m_i u_i v_i (Hestenes and Stiefel 1952; Saad,
 Iterative Methods for Sparse Linear Systems, 2003, algorithm 9.1, preconditioned CG).
 The operator is ``transport.diffusion_pairs``: the pair coefficients of ``diffusion_rate``
-gathered once per step into a sparse matrix (rows ``row``, columns ``cols``, values
+gathered in one neighbour pass per step into a sparse matrix (rows ``row``, columns ``cols``, values
 ``vals``), since the positions are frozen during the solve; each CG iteration is then one
 sparse product instead of a neighbour search (case 3, 4,300 particles: 0.2 ms against
 2.6 ms).
@@ -44,12 +44,18 @@ from numba import njit, prange
 
 
 @njit(cache=True, nogil=True)
-def csr_offsets(n, row):
-    """row[0] = 0 and row[i + 1] += row[i]: pair counts per row to row offsets; returns the
-    number of pairs."""
+def csr_compact(n, row, cap, cols_pad, vals_pad, cols, vals):
+    """Rows of ``cap`` slots (row i from i cap, row[i + 1] of them used:
+    ``transport.diffusion_pairs``) to compressed rows: row[0] = 0, row i in
+    row[i] <= k < row[i + 1] of ``cols``, ``vals``. Returns the number of pairs."""
     row[0] = 0
     for i in range(n):
-        row[i + 1] += row[i]
+        k0 = row[i]
+        used = row[i + 1]
+        for k in range(used):
+            cols[k0 + k] = cols_pad[i * cap + k]
+            vals[k0 + k] = vals_pad[i * cap + k]
+        row[i + 1] = k0 + used
     return row[n]
 
 

@@ -19,16 +19,17 @@ from .neighbours import CellGrid
 
 @njit(cache=True, nogil=True, inline="always")
 def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_reach,
-               mode, n, src, cols, vals, k0):
+               mode, n, src, cols, vals, k0, cap):
     """(sum_j a_ij (C_j - C_i), sum_j a_ij, pairs) over the neighbours of fluid particle i,
     with a_ij = -(m_j / (rho_i rho_j)) (4 K_i K_j / (K_i + K_j)) F_ij >= 0 (dW/dr <= 0): the
     rate and the diagonal of the operator. x_ij . grad_i W = r dW/dr in any dimension, so
     F_ij is a scalar of r alone.
 
-    ``mode`` 0: the sums only (``n .. k0`` unread); 1: also count the pairs whose column,
-    a ghost j >= n folded onto the particle it mirrors (``src[j]``), is not i itself (a
-    ghost of i adds a_ij (C_i - C_i) = 0); 2: write those columns and a_ij into ``cols``
-    and ``vals`` from index ``k0`` on (one row of the operator as a sparse matrix)."""
+    ``mode`` 0 or 1: the sums only (``n .. cap`` unread); 2: also count the pairs whose
+    column, a ghost j >= n folded onto the particle it mirrors (``src[j]``), is not i
+    itself (a ghost of i adds a_ij (C_i - C_i) = 0), and write the first ``cap`` of those
+    columns and a_ij into ``cols`` and ``vals`` from index ``k0`` on (one row of the
+    operator as a sparse matrix)."""
     pi = point(x, i)
     hi = h[i]
     rhoi = rho[i]
@@ -59,10 +60,10 @@ def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_rea
                 w = m[j] / (rhoi * rho[j]) * (4.0 * ki * kj / (ki + kj))
                 s += w * (ci - conc[j]) * f
                 d -= w * f
-                if mode > 0:
+                if mode == 2:
                     col = src[j] if j >= n else j
                     if col != i:
-                        if mode == 2:
+                        if pairs < cap:
                             cols[k0 + pairs] = col
                             vals[k0 + pairs] = -w * f
                         pairs += 1
@@ -70,11 +71,11 @@ def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_rea
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def _operator_pass(n, p, cells, conc, du, out, mode, src, row, cols, vals):
+def _operator_pass(n, p, cells, conc, du, out, mode, src, row, cols, vals, cap):
     """One pass over the fluid particles' neighbours (``_pair_sums``): ``mode`` 0, the
-    rate into ``out``; 3, the diagonal sums d_i into ``out``; 1, d_i into ``out`` and the
-    pair counts into ``row[i + 1]``; 2, the pairs into ``cols``, ``vals`` from ``row[i]``
-    on (``out`` unwritten). Arrays a mode does not use are not read."""
+    rate into ``out``; 1, the diagonal sums d_i into ``out``; 2, d_i into ``out``, the
+    pairs of row i into ``cols``, ``vals`` from i cap on (the first ``cap``) and their
+    count into ``row[i + 1]``. Arrays a mode does not use are not read."""
     # one field per statement: a parallel loop loses its writes to arrays taken from a
     # named tuple in one tuple assignment (numba 0.68)
     kind = p.kind
@@ -91,23 +92,17 @@ def _operator_pass(n, p, cells, conc, du, out, mode, src, row, cols, vals):
     lo = cells.grid.lo
     cw = cells.grid.cw
     shape = cells.grid.shape
-    pair_mode = mode if mode < 3 else 0
     for i in prange(n):
         if kind[i] != 0:          # buffers keep their imposed concentration (empty rows)
-            if mode != 2:
-                out[i] = 0.0
-            if mode == 1:
+            out[i] = 0.0
+            if mode == 2:
                 row[i + 1] = 0
             continue
         grid = CellGrid(lo, cw, shape)
-        k0 = row[i] if mode == 2 else 0
         s, d, pairs = _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du,
-                                 reach[cell_of[i]], pair_mode, n, src, cols, vals, k0)
-        if mode == 0:
-            out[i] = s
-        elif mode != 2:
-            out[i] = d
-        if mode == 1:
+                                 reach[cell_of[i]], mode, n, src, cols, vals, i * cap, cap)
+        out[i] = s if mode == 0 else d
+        if mode == 2:
             row[i + 1] = pairs
 
 
@@ -120,23 +115,28 @@ def diffusion_rate(n, p, cells, conc, du, dcdt, diagonal=False):
     real: m_i a_ij is symmetric), so 2 dt max_i d_i bounds the stiffness of a step of
     length dt, and forward Euler is stable for dt <= 1 / max_i d_i."""
     order = cells.order           # stands in for the sparse-matrix arrays, unread here
-    _operator_pass(n, p, cells, conc, du, dcdt, 3 if diagonal else 0, order, order, order,
-                   cells.hmax)
+    _operator_pass(n, p, cells, conc, du, dcdt, 1 if diagonal else 0, order, order, order,
+                   cells.hmax, 0)
 
 
 @njit(cache=True, nogil=True)
-def diffusion_pairs(n, p, cells, src, du, mode, row, cols, vals, d):
+def diffusion_pairs(n, p, cells, src, du, cap, row, cols, vals, d):
     """The operator of one tracer (uniform ``du``) at the current positions as a sparse
-    matrix over the active particles, (L C)_i = sum_k vals[k] (C[cols[k]] - C_i) for
-    row[i] <= k < row[i + 1] (fluid rows; a ghost's column is the particle it mirrors,
-    ``src``; buffers keep their columns: fixed values). ``mode`` 1: count, row[i + 1] =
-    the pairs of row i, and d_i = sum_j a_ij into ``d`` (as ``diffusion_rate(...,
-    diagonal=True)``); then ``row`` is made cumulative (``implicit.csr_offsets``) and
-    ``mode`` 2 writes ``cols`` and ``vals``. The terms are those of ``diffusion_rate`` in
-    its order, so the matrix gives its rate to round-off without the neighbour search."""
+    matrix over the active particles, (L C)_i = sum_k vals[k] (C[cols[k]] - C_i), row i
+    in k = i cap ... i cap + row[i + 1] - 1 (at most ``cap`` written; fluid rows; a
+    ghost's column is the particle it mirrors, ``src``; buffers keep their columns:
+    fixed values), and d_i = sum_j a_ij into ``d`` (as ``diffusion_rate(...,
+    diagonal=True)``). Where a row has more than ``cap`` pairs, call again with a larger
+    one; ``implicit.csr_compact`` then closes the gaps. The terms are those of
+    ``diffusion_rate`` in its order, so the matrix gives its rate to round-off without
+    the neighbour search. Returns the largest row length."""
     # the rate's sum is not used: rho stands in for a concentration (a field over the
     # particles and their ghosts)
-    _operator_pass(n, p, cells, p.rho, du, d, mode, src, row, cols, vals)
+    _operator_pass(n, p, cells, p.rho, du, d, 2, src, row, cols, vals, cap)
+    longest = 0
+    for i in range(n):
+        longest = max(longest, row[i + 1])
+    return longest
 
 
 def rkl2_stages(dt, dt_explicit):
