@@ -6,8 +6,9 @@ import time
 
 
 def compile_kernels():
-    """Run tiny scenes that exercise every kernel: bed, friction, explicit, RKL2, Chebyshev
-    and implicit (CG) tracer diffusion, walls, open sections. Returns the wall time (s)."""
+    """Run tiny scenes that exercise every kernel, on a line and in a plane: bed, friction,
+    explicit, RKL2, Chebyshev and implicit (CG) tracer diffusion, walls (ends, box sides,
+    an island), open sections, particle splitting. Returns the wall time (s)."""
     from .runner import run_scene
     from .scenario.model import Scene
 
@@ -33,7 +34,31 @@ def compile_kernels():
     pool = {**walls, "name": "warmup_chebyshev", "bed": {}, "numerics": {"dx": 0.25, "diffusion": "chebyshev"}}
     implicit = {**pool, "name": "warmup_implicit",
                 "numerics": {"dx": 0.25, "diffusion": "implicit"}}
-    for spec in (walls, channel, pool, implicit):
+    # the plane: bottom lattice, friction, box and island walls, splitting at a dry front,
+    # explicit and implicit diffusion; open sections across a channel
+    plane = {
+        "name": "warmup_plane",
+        "domain": {"x": [0.0, 3.0], "y": [0.0, 1.0]},
+        "bed": {"elevation": "0.05*exp(-(x-2)**2-(y-0.5)**2)", "manning_n": 0.02},
+        "walls": [{"polygon": [[2.2, 0.4], [2.6, 0.4], [2.6, 0.6], [2.2, 0.6]],
+                   "fluid": "outside"}],
+        "water": [{"x": [0.0, 1.0], "depth": 0.5}],
+        "tracer": {"C": {"Du": 0.01, "initial": [{"x": [0.0, 0.5], "value": 1.0}]}},
+        "numerics": {"dx": 0.1},
+        "output": {"times": [0.3], "grid_dx": 0.1},
+    }
+    plane_implicit = {**plane, "name": "warmup_plane_implicit",
+                      "numerics": {"dx": 0.1, "diffusion": "implicit"}}
+    plane_open = {
+        "name": "warmup_plane_open",
+        "domain": {"x": [0.0, 10.0], "y": [0.0, 2.0], "left": "inflow", "right": "outflow"},
+        "water": [{"x": [0.0, 10.0], "depth": 1.0, "velocity": 0.5}],
+        "boundary": {"left": {"velocity": 0.5, "tracer": {"C": 1.0}}, "right": {"depth": 1.0}},
+        "tracer": {"C": {"Du": 0.01, "initial": [{"x": [0.0, 5.0], "value": 1.0}]}},
+        "numerics": {"dx": 0.5, "diffusion": "chebyshev"},
+        "output": {"times": [0.5], "grid_dx": 0.5},
+    }
+    for spec in (walls, channel, pool, implicit, plane, plane_implicit, plane_open):
         run_scene(Scene.model_validate(spec), progress=False)   # grid interpolation too
     return time.perf_counter() - t0
 
