@@ -2,17 +2,38 @@
 
 The 1D half-and-half pool (C = 1 over half of a still 50 m pool with walls, depth 1 m,
 dx = 1 m) to t = 0.05 s (one CFL step) for Du = 1e2, 1e4, 1e5, 1e7: each scheme's wall time
-(compiled kernels, the run loop only), its rate evaluations per step, max |C - C_explicit|
-and max |C - exp(t L) C0| (L: the SPH operator as a matrix at the still positions, the
-exact answer the explicit path converges to). Beside them, what an implicit solve of the
-same operator would give over the same step (dense solves, accuracy only): backward Euler
-and TR-BDF2, and the conjugate-gradient iterations (one rate evaluation each) the backward
-Euler system needs to 1e-12. Then the same on a 14 x 14 plane of particles (explicit up to
---explicit-2d-max), and with --dambreak, case 5b with Du = 100 to 20 s by RKL2 and Chebyshev.
+(compiled kernels, the run loop only), its rate evaluations per step (for "implicit": CG
+iterations + 1, each a sparse product, not a neighbour sum), max |C - C_explicit| and
+max |C - exp(t L) C0| (L: the SPH operator as a matrix at the still positions, the exact
+answer the explicit path converges to). Beside them, dense solves of the same step
+(accuracy only): backward Euler (what "implicit" solves, with scipy's CG iterations to
+1e-12) and TR-BDF2. Then the same on a 14 x 14 plane of particles (explicit up to
+--explicit-2d-max); with --dambreak, case 5b with Du = 100 to 20 s by RKL2 and Chebyshev;
+with --case3, case 3 (dx = 10 m) to --case3-t with Du = 0, and Du = 1e5 by "implicit" and
+(to --case3-chebyshev-t) "chebyshev".
 
-    .venv/bin/python bench/bench_stiff_diffusion.py [--du 1e2,1e4,1e5,1e7] [--dambreak]
+    .venv/bin/python bench/bench_stiff_diffusion.py [--du 1e2,1e4,1e5,1e7] [--dambreak] [--case3]
 
 The explicit run at Du = 1e7 is 2.4 million steps (about 2 min); --explicit-max 1e5 skips it.
+
+Measured (2 cores shared with other jobs, load 7-10; one numba thread):
+
+    NUMBA_NUM_THREADS=1 .venv/bin/python bench/bench_stiff_diffusion.py --explicit-max 1e5 \
+        --explicit-2d-max 1e4 --case3 --case3-chebyshev-t 20
+
+- case 3 to 200 s: Du = 0 11.3 s (681 steps, 16.5 ms/step); Du = 1e5 implicit 30.7 s,
+  2.73x the Du = 0 run (43 CG iterations a step on average, 58 at most, none stopped by
+  the cap, no excursion beyond the range of C before ``keep_bounds``); Chebyshev 35.5x a
+  step (213 rate evaluations, 587 ms/step, to 20 s). The wall-time ratio varies with the
+  machine's load: five pairs of CLI runs (``pipeline run scenarios/case3_disk.toml --case
+  du0`` / ``--case du1e5``, NUMBA_NUM_THREADS=1) gave 2.1, 2.3, 2.8, 3.4, 3.6 (best times
+  8.8 s and 27.1 s: 3.1). With Jacobi alone (``Diffusion.coarse = 0``) CG needs 180
+  iterations a step and the ratio is about 5;
+- pool and plane: "implicit" equals the dense backward-Euler solve (to 1e-12 + eps beta),
+  and differs from exp(t L) C0 by backward Euler's first-order error, 0.064 (1e2), 0.117
+  (1e4), 0.029 (1e5), 3.1e-4 (1e7) on the line, in 31-49 iterations (Chebyshev: 24-6,509
+  rate evaluations, exact to 1e-11): the scheme for the equilibrium of stiff diffusion,
+  not for its transient (tests/test_implicit_diffusion.py).
 """
 import argparse
 import os

@@ -189,7 +189,7 @@ def test_a_truncated_solve_keeps_the_mass():
 def test_both_preconditioners_give_the_same_solve():
     """Jacobi alone (``coarse = 0``) and Jacobi plus the aggregation coarse level (the
     default) solve the same system to the same tolerance; in a plane the coarse level
-    takes fewer iterations (case 3: 51 per step against 180)."""
+    takes fewer iterations (case 3: about 50 per step against 180)."""
     out = {}
     for coarse in (0.0, 3.0):
         m = plane_model(1e5, "implicit")

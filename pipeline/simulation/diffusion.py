@@ -43,11 +43,13 @@ every eigenvalue of dt L lies in [-beta, 0].
   dt lambda << 1, and the quasi-steady profile between fixed buffer values; the fast ones
   are gone within a few steps instead of one); where Du dt / h^2 is small, or the
   transient of the resolved modes matters, use "explicit" (or "chebyshev", exact at
-  frozen positions). Cost: two neighbour passes to gather the matrix, then one sparse
-  product per CG iteration: in case 3 (beta = 1,700) 51 a step (180 with Jacobi alone),
-  against 5 sqrt(beta) = 210 neighbour sums for Chebyshev. ``max_stages`` records the
-  largest iteration count of a step (+1, the first residual), ``iterations`` and
-  ``solves`` the totals.
+  frozen positions; case 6, Du dt / h^2 = 6: at 1 s backward Euler is 0.3 % off the
+  exponential in L1, 0.7 % of max C). Cost: one neighbour pass to gather the matrix,
+  then one sparse product per CG iteration: in case 3 (beta = 1,700) 43 a step on
+  average over 200 s, 58 at most (180 with Jacobi alone), against 5 sqrt(beta) = 210
+  neighbour sums for Chebyshev; the run takes 2.7x the Du = 0 one (Chebyshev 35x;
+  bench/bench_stiff_diffusion.py). ``max_stages`` records the largest iteration count of
+  a step (+1, the first residual), ``iterations`` and ``solves`` the totals.
 
 With open sections, what a step's diffusion moves across them is accumulated in
 ``open.diffusive_exchange`` (pairs inside the fluid cancel), so the solute balance closes.

@@ -22,8 +22,8 @@ R^T A_c^-1 R M r (two-level additive Schwarz with aggregation: Saad 2003, sectio
 Toselli and Widlund 2005), R summing the particles of square aggregates of a few h,
 A_c = R S R^T (S = M A) a band matrix factored once per step (``coarse_matrix``,
 ``cholesky``). Jacobi alone leaves the condition number at about 1 + beta; the coarse
-level takes out the smooth modes it cannot reach: in case 3 (beta = 1,700) CG needs 51
-iterations a step instead of 180 to the same tolerance.
+level takes out the smooth modes it cannot reach: in case 3 (beta = 1,700) CG needs about
+50 iterations a step instead of 180 to the same tolerance (43 on average over 200 s).
 
 Mass. Without open sections L 1 = 0, so A 1 = 1 and sum_i m_i (A v)_i = sum_i m_i v_i: the
 zero-mass vectors are invariant under A. Started from x0 = C_old the residual
