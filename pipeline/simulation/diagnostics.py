@@ -1,6 +1,7 @@
 """Diagnostics of a run, recorded by a callback at the output times: solute mass and
-water volume, the range of each concentration, capped smoothing lengths, particle count,
-the open-boundary balance and its residual, and the wall time spent so far.
+water volume, the range of each concentration, capped smoothing lengths, particles split
+so far (in a plane), particle count, the open-boundary balance and its residual, and the
+wall time spent so far.
 
     residual = M(t) - M(0) - (inflow - outflow) - diffusive exchange   (round-off when kept)
 """
@@ -29,6 +30,8 @@ class Diagnostics:
         d.setdefault("c_min", []).append([float(p.conc[k, :n][f].min()) for k in range(len(m.tracer_names))])
         d.setdefault("c_max", []).append([float(p.conc[k, :n][f].max()) for k in range(len(m.tracer_names))])
         d.setdefault("h_capped", []).append(int(p.capped[:n][f].sum()))
+        if getattr(sim, "splitting", None) is not None:       # parents split so far
+            d.setdefault("split_by_output", []).append(int(sim.splitting.count))
         d.setdefault("n_fluid", []).append(int(f.sum()))
         d.setdefault("wall_s_at_output", []).append(_time.perf_counter() - sim.wall0)
         if m.open:
