@@ -48,7 +48,7 @@ def _figure(df: pd.DataFrame, path: pathlib.Path, title: str, dx_run) -> pathlib
     ok = df[np.isfinite(df["rel_l1_ref"]) & (df["rel_l1_ref"] > 0)]
     style = {"ANUGA": ("x--", None), "SPH": ("o-", "k")}
     for xcol, ax, xlabel in (("wall_s", axes[0], "wall time of the solve, one thread (s)"),
-                             ("n", axes[1], "triangles (ANUGA) or fluid particles (SPH)")):
+                             ("n", axes[1], "triangles (ANUGA) or fluid particles at the judged time (SPH)")):
         for method, g in ok.groupby("method"):
             g = g.sort_values(xcol)
             mk, colour = style.get(method, (".-", None))
