@@ -243,7 +243,10 @@ def main(argv=None):
     ap.add_argument("--grid-dx", type=float, default=0.05, help="common grid spacing (m)")
     ap.add_argument("--out", default="reports/peers_case6_anuga.csv")
     args = ap.parse_args(argv)
-    import anuga
+    try:
+        import anuga
+    except ImportError:
+        sys.exit("ANUGA is not installed: .venv/bin/pip install '.[peers]' (anuga>=4.2)")
 
     import pipeline
 
