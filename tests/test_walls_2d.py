@@ -62,7 +62,7 @@ def test_basin_polygon_answers_as_the_box_walls():
     """The same sloshing water, walled by the box's sides or by a polygon along them inside
     a larger box: the polygon's images (disk-shaped corner reach instead of the box's
     square one; the extra box images lie beyond every kernel support) give the same
-    particles to round-off (measured: 2e-12 m, 1e-11 m/s after 300 steps)."""
+    particles to round-off (measured at h = 1.2 dx: 7e-13 m, 4e-12 m/s after 300 steps)."""
     box, basin = Simulation(_scene(), progress=False), Simulation(_basin_in_a_larger_box(),
                                                                   progress=False)
     assert isinstance(basin.model.walls, SegmentWalls)
@@ -113,7 +113,7 @@ def test_basin_keeps_solute_mass_with_diffusion():
     each particle's images are those of the box, so the pair terms of a particle and a
     ghost cancel those of the ghost's particle and the particle's ghost, and the wall is a
     zero-flux boundary: solute mass kept to round-off. (At an island's convex corners the
-    two sides split the solid and that pairing is not exact: measured -1e-3 of the mass in
+    two sides split the solid and that pairing is not exact: measured -3e-4 of the mass in
     1 s for a 0.4 m island in this box at Du = 0.01 m2/s; see ``sph.plane.segments``.)"""
     tracer = {"C": {"Du": 0.01, "initial": [{"x": [0.0, 1.0], "value": 1.0}]}}
     r = run_scene(_basin_in_a_larger_box(tracer=tracer), progress=False)
@@ -155,7 +155,7 @@ def test_island_dam_break_stays_symmetric(island_dam_break):
     """The scene is symmetric about y = 1 m and so are the images (the island and the box
     are; images on an island corner's bisector are shared, not given to one side): each
     particle and the one that started at its mirror position stay mirrored to round-off
-    grown by the flow (measured: 1e-12 m at 1.5 s, 7e-11 m at 2 s)."""
+    grown by the flow (measured: 2e-11 m at 1.5 s, 6e-10 m at 2 s)."""
     scene, r = island_dam_break
     x, y = r.particle_array("x"), r.particle_array("y")
     start = {(round(a, 9), round(b, 9)): k for k, (a, b) in enumerate(zip(x[:, 0], y[:, 0]))}
@@ -186,8 +186,8 @@ def test_oblique_end_wall_reverses_the_momentum_along_the_basin():
     """Uniform flow U along a closed basin at 30 degrees: the linear solution (u odd about
     each end wall, 2L-periodic) gives u = -U everywhere at t = L / c, so the momentum along
     the basin reverses exactly; the nonlinear waves (U / c = 0.07) and the artificial
-    viscosity keep 86 % of it (measured -0.86). The momentum across it, which only the
-    side walls could change, stays at 2 % of the initial momentum (lattice not aligned
+    viscosity keep 88 % of it (measured -0.88). The momentum across it, which only the
+    side walls could change, stays at 2.6 % of the initial momentum (lattice not aligned
     with the walls), and no particle leaves the basin."""
     scene, e, n, poly = _rotated_basin(np.pi / 6)
     sim = Simulation(scene, progress=False)

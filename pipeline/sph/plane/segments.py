@@ -50,9 +50,9 @@ The pair terms of a particle and a ghost cancel those of the ghost's particle an
 particle's ghost (what makes the wall a zero-flux boundary for the tracer) only where both
 ghosts exist: at an island's corner, where the two sides split the solid, the diffusive
 flux across the bisector is not exactly antisymmetric, and solute mass with Du > 0 is kept
-there to the size of that flux, not to round-off (volume is exact; measured: -1e-3 of the
-mass in 1 s for a 0.4 m island in a 2 m x 1 m sloshing box at dx = 0.1 m, Du = 0.01
-m2/s; a basin's concave corners keep it to round-off). Line images and pair visibility
+there to the size of that flux, not to round-off (volume is exact; measured: -3e-4 of the
+mass in 1 s for a 0.4 m island in a 2 m x 1 m sloshing box at dx = 0.1 m, h = 1.2 dx,
+Du = 0.01 m2/s; a basin's concave corners keep it to round-off). Line images and pair visibility
 cannot both be exact at a convex corner: exact density needs the split, exact pairing
 needs every particle near a side's line to have its image across it.
 
