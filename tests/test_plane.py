@@ -251,3 +251,24 @@ def test_case3_normal_flow_through_open_sections_carries_the_disk():
         assert abs(r["leading_edge_grid"] - r["leading_edge_exact"]) <= 10.0
         assert r["mass_drift"] == pytest.approx(0.0, abs=1e-12)
         assert r["c_min"] >= 0.0 and r["c_max"] <= 1.0
+
+
+def test_dry_front_around_an_island_splits_outside_it_and_grids_no_water_inside():
+    """A dam break over a dry bed runs at an island: particles split at the front, but
+    none whose daughters would land in the island; no particle ever inside it, no grid
+    value inside it, the volume exact."""
+    spec = {"name": "isl", "domain": {"x": [0.0, 3.0], "y": [0.0, 1.0]},
+            "walls": [{"polygon": [[1.6, 0.4], [2.0, 0.4], [2.0, 0.6], [1.6, 0.6]]}],
+            "water": [{"x": [0.0, 1.0], "depth": 0.5}], "numerics": {"dx": 0.05},
+            "output": {"times": [0.4, 0.8], "grid_dx": 0.05}}
+    r = run_scene(Scene.model_validate(spec), progress=False)
+    assert r.diagnostics["split_particles"] > 0
+    x, y = r.particle_array("x"), r.particle_array("y")
+    inside = (x > 1.6) & (x < 2.0) & (y > 0.4) & (y < 0.6)
+    assert not inside.any()
+    gx, gy = np.meshgrid(r.grid_x, r.grid_y)
+    solid = (gx > 1.6) & (gx < 2.0) & (gy > 0.4) & (gy < 0.6)
+    for name in ("h", "u", "v"):
+        assert np.isnan(r.grid_array(name)[:, solid]).all()
+    assert np.isfinite(r.grid_array("h")[-1][~solid]).sum() > 0.8 * (~solid).sum()
+    np.testing.assert_allclose(r.diagnostics["water_volume"], 0.5, rtol=1e-13)

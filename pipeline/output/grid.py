@@ -114,5 +114,9 @@ def grid_record(sim, xg, methods=None, yg=None):
         grid = interpolate_1d(xg, x, m, rho, h, sim.model.rho_w, fields, methods)
     else:
         grid = interpolate_2d(xg, yg, x, m, rho, h, sim.model.rho_w, fields, methods)
+        solid = sim.solid(xg, yg) if hasattr(sim, "solid") else None
+        if solid is not None and solid.any():           # no water inside walls
+            for v in grid.values():
+                v[solid] = np.nan
     grid["eta"] = grid["h"] + grid["b"]
     return grid

@@ -17,6 +17,7 @@ from .checks import CAUSES, first_bad_concentration, first_bad_particle
 from .diagnostics import Diagnostics
 from .errors import SimulationError
 from .model import build_model
+from .walls import fluid_mask
 from .schedules import SpecifiedTimes
 from .splitting import scene_splitting
 
@@ -79,6 +80,18 @@ class Simulation:
             rec[name] = p.conc[k, :n][f]
         return p.ids[:n][f], rec
 
+    def solid(self, xg, yg):
+        """Where on the grid ``(yg, xg)`` there is wall, not water (inside an island, behind
+        a bank): no field is interpolated there. None without such walls."""
+        if yg is None or not getattr(self.scene, "walls", ()):
+            return None
+        key = (len(xg), len(yg))
+        if getattr(self, "_solid_key", None) != key:
+            gx, gy = np.meshgrid(xg, yg)
+            self._solid = ~fluid_mask(self.scene, gx, gy)
+            self._solid_key = key
+        return self._solid
+
     def grid_sources(self):
         """What a grid interpolation sums over: every active particle and the wall ghosts
         with their mirrored values, as (x, m, rho, h, fields) with fields ``u`` (and ``v``),
@@ -91,6 +104,8 @@ class Simulation:
         src = np.concatenate([active, p.src[n:n + ng]])
         ones = np.ones((active.size,) + p.gsign.shape[1:])
         vel = p.v[src] * np.concatenate([ones, p.gsign[n:n + ng]])   # mirrored velocities
+        if ng and hasattr(m.walls, "ghost_velocities"):   # oblique walls: full reflections
+            vel[active.size:] = m.walls.ghost_velocities(m)
         if m.ndim == 1:
             fields = {"u": vel, "b": p.b[src]}
         else:

@@ -1,6 +1,7 @@
 """Particle splitting at thinning fronts in a plane (``sph.plane.split``): after a step,
 every fluid particle whose area m / rho exceeds ``(factor dx0)^2`` is split into seven,
-and the rates are evaluated again for the new particle set.
+and the rates are evaluated again for the new particle set. A particle a daughter of
+which would land in a wall's solid (an island, behind a bank) is not split.
 
 Only particles at least ``MASS_FLOOR`` times as heavy as the lightest initial particle
 split: where the initial depth is uniform a particle splits once at most. The tip of a
@@ -17,6 +18,7 @@ paper's 0.9 h_parent: 3.8 % at 0.05 m.
 import numpy as np
 
 from ..sph.plane.split import ALPHA, EPS, split_candidates, split_particles
+from .walls import fluid_mask
 
 MASS_FLOOR = 0.99
 
@@ -35,8 +37,23 @@ class Splitting:
         self.box = np.array([float(d.x[0]), float(d.x[1]), float(d.y[0]), float(d.y[1])])
         self.walls = np.array([d.left == "wall", d.right == "wall", d.south == "wall",
                                d.north == "wall"], np.bool_)
+        self.segment_walls = bool(getattr(model.scene, "walls", ()))
         self.out = np.zeros(256, np.int64)
         self.count = 0
+
+    def _keep_off_walls(self, model, k):
+        """Drop the candidates a daughter of which would lie in a wall's solid (an island,
+        behind a bank): they stay whole. Returns the count kept (first in ``out``)."""
+        p = model.p
+        idx = self.out[:k]
+        ang = np.arange(6) * (np.pi / 3.0)
+        r = (EPS * p.h[idx])[:, None]
+        dx = p.x[idx, 0][:, None] + r * np.cos(ang)
+        dy = p.x[idx, 1][:, None] + r * np.sin(ang)
+        ok = fluid_mask(model.scene, dx, dy).all(axis=1)
+        kept = idx[ok]
+        self.out[:kept.size] = kept
+        return int(kept.size)
 
     def __call__(self, model):
         """Split what needs splitting; returns the number of parents split this call."""
@@ -47,6 +64,10 @@ class Splitting:
         if k > self.out.size:
             self.out = np.zeros(2 * k, np.int64)
             k = split_candidates(p.n, p.kind, p.m, p.rho, self.area_max, self.m_min, self.out)
+        if self.segment_walls:
+            k = self._keep_off_walls(model, k)
+            if k == 0:
+                return 0
         model.ensure_room(6 * k)
         p = model.p
         p.n = split_particles(p.n, p.state, self.out, k, model.next_id, self.box, self.walls,
