@@ -14,6 +14,7 @@ Modules, each importing only those above it:
 * :mod:`.messages`   validation errors -> one message line each
 * :mod:`.overrides`  ``KEY=VALUE`` overrides of raw case tables
 * :mod:`.sections`   the parts of a scene (domain, bed, water, tracer, ..., boundaries)
+* :mod:`.walls`      the ``[[case.walls]]`` tables (2D polygons and lines) and their checks
 * :mod:`.compare`    the ``[case.compare]`` table
 * :mod:`.model`      :class:`Scene`: cross-checks, resolved values, run key
 * :mod:`.sweep`      :class:`Sweep`
