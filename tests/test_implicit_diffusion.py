@@ -202,6 +202,24 @@ def test_both_preconditioners_give_the_same_solve():
     assert d3.iterations < d0.iterations
 
 
+def test_one_and_two_threads_give_the_same_solve():
+    """The products run in parallel row by row and every sum is serial: the iterates, and
+    so C, do not depend on the thread count (bit for bit)."""
+    import numba
+
+    threads = numba.get_num_threads()
+    out = []
+    try:
+        for th in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
+            numba.set_num_threads(th)
+            m = plane_model(1e5, "implicit")
+            m.diffusion.after_step(m, T)
+            out.append(m.p.conc[0].copy())
+    finally:
+        numba.set_num_threads(threads)
+    assert np.array_equal(out[0], out[1])
+
+
 @pytest.mark.parametrize("du", DUS)
 def test_plane_is_backward_euler_and_meets_the_explicit_path(du):
     m = plane_model(du, "implicit")

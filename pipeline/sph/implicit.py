@@ -25,6 +25,13 @@ A_c = R S R^T (S = M A) a band matrix factored once per step (``coarse_matrix``,
 level takes out the smooth modes it cannot reach: in case 3 (beta = 1,700) CG needs about
 50 iterations a step instead of 180 to the same tolerance (43 on average over 200 s).
 
+Threads. The matrix products (``cg_apply``, ``csr_rate``) run in parallel; the O(n)
+vector updates and the sums of an iteration (``cg_update``, ``coarse_add``,
+``cg_direction``, the sum in ``cg_apply``) are serial: three parallel regions more per iteration cost more than their work at the sizes
+of the shipped scenes (case 3, 4,000 particles, 2 numba threads on a shared 2-core
+machine: 6.1x the Du = 0 run with them parallel, 1.7x serial), and a serial reduction
+gives the same iterates whatever the thread count.
+
 Mass. Without open sections L 1 = 0, so A 1 = 1 and sum_i m_i (A v)_i = sum_i m_i v_i: the
 zero-mass vectors are invariant under A. Started from x0 = C_old the residual
 r0 = dt L C_old has zero mass; a Jacobi step r / A_ii does not, so the preconditioned
@@ -89,11 +96,11 @@ def jacobi_inverse(n, kind, row, vals, dt, dinv):
         dinv[i] = 1.0 / (1.0 + dt * s)
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True)
 def cg_direction(n, kind, z, shift, beta, p):
     """p = (z - shift) + beta p on the fluid, 0 elsewhere (buffers are fixed: a direction
     never moves them); beta = 0: the first direction, p's old content unread."""
-    for i in prange(n):
+    for i in range(n):
         if kind[i] != 0:
             p[i] = 0.0
         elif beta == 0.0:
@@ -103,21 +110,25 @@ def cg_direction(n, kind, z, shift, beta, p):
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def cg_apply(n, kind, m, row, cols, vals, p, dt, q):
+def _apply(n, kind, row, cols, vals, p, dt, q):
     """q = A p = p - dt L p on the fluid (p = 0 on the buffers: the linear part of the
-    operator); returns sum m p q."""
-    pq = 0.0
+    operator)."""
     for i in prange(n):
-        if kind[i] != 0:
-            q[i] = 0.0
-            continue
-        qi = p[i] - dt * _row_rate(i, row, cols, vals, p)
-        q[i] = qi
-        pq += m[i] * p[i] * qi
+        q[i] = p[i] - dt * _row_rate(i, row, cols, vals, p) if kind[i] == 0 else 0.0
+
+
+@njit(cache=True, nogil=True)
+def cg_apply(n, kind, m, row, cols, vals, p, dt, q):
+    """q = A p (in parallel); returns sum m p q over the fluid (serially)."""
+    _apply(n, kind, row, cols, vals, p, dt, q)
+    pq = 0.0
+    for i in range(n):
+        if kind[i] == 0:
+            pq += m[i] * p[i] * q[i]
     return pq
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True)
 def cg_update(n, kind, m, alpha, p, q, x, r, dinv, z):
     """x += alpha p, r -= alpha q, z = dinv r on the fluid. Returns (max |r|, sum m z,
     sum m r z, sum m r) over the fluid."""
@@ -125,7 +136,7 @@ def cg_update(n, kind, m, alpha, p, q, x, r, dinv, z):
     mz = 0.0
     mrz = 0.0
     mr = 0.0
-    for i in prange(n):
+    for i in range(n):
         if kind[i] != 0:
             continue
         x[i] += alpha * p[i]
@@ -219,13 +230,13 @@ def coarse_solve(n, kind, m, r, agg, chol, rc):
             rc[b] -= chol[a, a - b] * rc[a]
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True)
 def coarse_add(n, kind, m, r, agg, rc, z):
     """z += R^T rc on the fluid; returns (sum m z, sum m r z, sum m r) over the fluid."""
     mz = 0.0
     mrz = 0.0
     mr = 0.0
-    for i in prange(n):
+    for i in range(n):
         if kind[i] != 0:
             continue
         zi = z[i] + rc[agg[i]]
