@@ -27,8 +27,10 @@ Measured (2 cores shared with other jobs, load 7-10; one numba thread):
   step (213 rate evaluations, 587 ms/step, to 20 s). The wall-time ratio varies with the
   machine's load: five pairs of CLI runs (``pipeline run scenarios/case3_disk.toml --case
   du0`` / ``--case du1e5``, NUMBA_NUM_THREADS=1) gave 2.1, 2.3, 2.8, 3.4, 3.6 (best times
-  8.8 s and 27.1 s: 3.1). With Jacobi alone (``Diffusion.coarse = 0``) CG needs 180
-  iterations a step and the ratio is about 5;
+  8.8 s and 27.1 s: 3.1); after the CG's vector updates were made serial, 8.5 s and
+  23.5 s (2.8x). With 2 numba threads (the default there: 4,022 particles) every parallel
+  region waits for a busy core: 1.7x and 5.2x in two pairs. With Jacobi alone
+  (``Diffusion.coarse = 0``) CG needs 180 iterations a step and the ratio is about 5;
 - pool and plane: "implicit" equals the dense backward-Euler solve (to 1e-12 + eps beta),
   and differs from exp(t L) C0 by backward Euler's first-order error, 0.064 (1e2), 0.117
   (1e4), 0.029 (1e5), 3.1e-4 (1e7) on the line, in 31-49 iterations (Chebyshev: 24-6,509

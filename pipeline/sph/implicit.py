@@ -27,10 +27,10 @@ level takes out the smooth modes it cannot reach: in case 3 (beta = 1,700) CG ne
 
 Threads. The matrix products (``cg_apply``, ``csr_rate``) run in parallel; the O(n)
 vector updates and the sums of an iteration (``cg_update``, ``coarse_add``,
-``cg_direction``, the sum in ``cg_apply``) are serial: three parallel regions more per iteration cost more than their work at the sizes
-of the shipped scenes (case 3, 4,000 particles, 2 numba threads on a shared 2-core
-machine: 6.1x the Du = 0 run with them parallel, 1.7x serial), and a serial reduction
-gives the same iterates whatever the thread count.
+``cg_direction``, the sum in ``cg_apply``) are serial: on a busy machine a parallel region costs more than their work at the sizes of
+the shipped scenes (case 3, 4,000 particles, 2 numba threads on a shared 2-core machine:
+6.1x the Du = 0 run with them parallel; 1.7x to 5.2x serial, as the load varied; one
+thread: 2.8x), and serial sums give the same iterates whatever the thread count.
 
 Mass. Without open sections L 1 = 0, so A 1 = 1 and sum_i m_i (A v)_i = sum_i m_i v_i: the
 zero-mass vectors are invariant under A. Started from x0 = C_old the residual
