@@ -287,6 +287,11 @@ class Simulation:
         d["newton_max_iterations"] = int(self.model.newton_iterations)
         d["rkl2_max_stages"] = int(self.model.diffusion.max_stages)   # RKL2 stages or Chebyshev terms
         d["diffusion_max_beta"] = float(getattr(self.model.diffusion, "max_beta", 0.0))
+        if self.model.diffusion.scheme == "implicit":       # the CG solves' record
+            dif = self.model.diffusion
+            for k, kind in (("iterations", int), ("solves", int), ("unconverged", int),
+                            ("max_residual", float), ("max_excursion", float)):
+                d[f"diffusion_{k}"] = kind(getattr(dif, k, 0))
         d["wall_reflections"] = int(self.model.wall_reflections)
         d["t_final"] = self.time
         if self.splitting is not None:
