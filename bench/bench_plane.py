@@ -1,11 +1,14 @@
 """Speed of the solver in the plane: particle-steps per second of case 6 (2D dam break over
 the conical mound) on one and two threads, beside 5b in 1D.
 
-    .venv/bin/python bench/bench_plane.py [--dx 0.05] [--t-end 2.0] [--threads 1 2]
+    .venv/bin/python bench/bench_plane.py [--dx 0.05] [--t-end 2.0] [--threads 1 2] [--set numerics.split=0]
 
 Each run is a process of its own with NUMBA_NUM_THREADS set (kernels from numba's cache;
 a short warm-up run is not timed). Target (issue 8): >= 1e6 particle-steps/s on one core
-and >= 1.6x that on two.
+and >= 1.6x that on two. Particle-steps are the steps times the mean of the particle counts
+at the start and the end (splitting adds particles). Measured 2026-12-15, idle 2-core
+machine: with splitting 4.7e5 (1 thread) / 7.3e5 (2 threads); --set numerics.split=0
+1.1e6 / 1.7e6-2.0e6; 5b (1D) 7.4e6 / 1.15e7.
 """
 import argparse
 import json
@@ -18,22 +21,27 @@ import json, sys, time
 from pipeline.scenario import load_scene
 from pipeline.simulation import Simulation
 path, case, dx, t_end = sys.argv[1], sys.argv[2], float(sys.argv[3]), float(sys.argv[4])
-warm = load_scene(path, case, [f"numerics.dx={4 * dx}", f"output.times=[{t_end / 10}]"])
+extra = sys.argv[5:]
+warm = load_scene(path, case, [f"numerics.dx={4 * dx}", f"output.times=[{t_end / 10}]", *extra])
 Simulation(warm, progress=False).run()
-scene = load_scene(path, case, [f"numerics.dx={dx}", f"output.times=[{t_end}]"])
+scene = load_scene(path, case, [f"numerics.dx={dx}", f"output.times=[{t_end}]", *extra])
 sim = Simulation(scene, progress=False)
+n0 = sim.model.p.n
 t0 = time.perf_counter()
 sim.run()
 wall = time.perf_counter() - t0
 d = sim.diagnostics
-print(json.dumps(dict(particles=sim.model.p.n, steps=d["steps"], wall_s=wall,
-                      pps=d["steps"] * sim.model.p.n / wall)))
+# particle-steps: the steps times the mean of the particle counts at the start and the end
+# (splitting adds particles along the way)
+n_mean = 0.5 * (n0 + sim.model.p.n)
+print(json.dumps(dict(particles=sim.model.p.n, n0=n0, steps=d["steps"], wall_s=wall,
+                      pps=d["steps"] * n_mean / wall)))
 """
 
 
-def _run(path, case, dx, t_end, threads, root):
+def _run(path, case, dx, t_end, threads, root, extra=()):
     env = {**os.environ, "NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": "1"}
-    out = subprocess.run([sys.executable, "-c", CHILD, path, case, str(dx), str(t_end)],
+    out = subprocess.run([sys.executable, "-c", CHILD, path, case, str(dx), str(t_end), *extra],
                          env=env, cwd=root, capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -43,16 +51,19 @@ def main(argv=None):
     ap.add_argument("--dx", type=float, default=0.05)
     ap.add_argument("--t-end", type=float, default=2.0)
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override of the 2D scene (e.g. numerics.split=0), repeatable")
     args = ap.parse_args(argv)
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    print(f"{'case':<22}{'threads':>8}{'particles':>11}{'steps':>8}{'wall (s)':>10}"
+    print(f"{'case':<22}{'threads':>8}{'particles':>13}{'steps':>8}{'wall (s)':>10}"
           f"{'particle-steps/s':>18}")
-    rows = [("case 6 (2D)", "scenarios/case6_mound.toml", "du0", args.dx, args.t_end),
-            ("5b (1D)", "scenarios/case5_dambreak.toml", "wet_bed", 0.25, 50.0)]
-    for label, path, case, dx, t_end in rows:
+    rows = [("case 6 (2D)", "scenarios/case6_mound.toml", "du0", args.dx, args.t_end, args.set),
+            ("5b (1D)", "scenarios/case5_dambreak.toml", "wet_bed", 0.25, 50.0, [])]
+    for label, path, case, dx, t_end, extra in rows:
         for th in args.threads:
-            r = _run(path, case, dx, t_end, th, root)
-            print(f"{label + f', dx = {dx:g} m':<22}{th:>8d}{r['particles']:>11d}{r['steps']:>8d}"
+            r = _run(path, case, dx, t_end, th, root, extra)
+            n = f"{r['n0']}->{r['particles']}" if r["n0"] != r["particles"] else str(r["particles"])
+            print(f"{label + f', dx = {dx:g} m':<22}{th:>8d}{n:>13}{r['steps']:>8d}"
                   f"{r['wall_s']:>10.2f}{r['pps']:>18.3e}")
 
 

@@ -22,6 +22,12 @@ from .schedules import SpecifiedTimes
 from .splitting import scene_splitting
 
 SERIAL_BELOW = 4000  # particles; below this a run uses one numba thread
+#: particle loops hand out chunks of this many iterations to the threads as they free up
+#: (numba's default splits the range in equal blocks): split daughters are appended at the
+#: end and carry several times the neighbours, so equal blocks leave one thread with most
+#: of the work. Case 6 at dx = 0.05 m to 2 s on two threads: 20.9 s -> 16.3 s (one thread
+#: 25.1 s); unsplit runs unchanged within noise (bench/bench_plane.py).
+PARALLEL_CHUNK = 256
 
 
 class Callback:
@@ -209,6 +215,7 @@ class Simulation:
         """Small scenes run on one thread: the start-up of a numba parallel region costs
         more than the work of a few thousand particles (and much more on a busy machine)."""
         numba.set_num_threads(1 if self.model.p.n < SERIAL_BELOW else numba.config.NUMBA_NUM_THREADS)
+        numba.set_parallel_chunksize(PARALLEL_CHUNK)
 
     def run(self):
         """Step to the end time, firing callbacks and writers on their schedules; returns
