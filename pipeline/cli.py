@@ -17,8 +17,11 @@ numba before ``NUMBA_NUM_THREADS`` is set.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import textwrap
+from pathlib import Path
+from typing import Optional
 
 EXIT_OK, EXIT_FAILED_RUNS, EXIT_SCENARIO, EXIT_SIMULATION = 0, 1, 2, 3
 
@@ -60,6 +63,33 @@ def _err(msg: str) -> None:
     print(msg, file=sys.stderr)
 
 
+def _at_least_one(text: str) -> int:
+    """argparse type: an integer >= 1 (a count of workers or threads)."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {n}")
+    return n
+
+
+def _out_problem(path) -> Optional[str]:
+    """Why output cannot go under ``path`` (checked before a run, so a long run is not lost
+    at its end), or None: it must be a directory, or not exist under a writable one."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        return f"--out {path}: is a file, not a directory"
+    anc = p
+    while not anc.exists() and anc != anc.parent:
+        anc = anc.parent
+    if not anc.is_dir():
+        return f"--out {path}: {anc} is a file, not a directory"
+    if not os.access(anc, os.W_OK | os.X_OK):
+        return f"--out {path}: {anc} is not writable"
+    return None
+
+
 # --------------------------------------------------------------------------- commands
 
 def _summary_line(summary: dict, skipped: bool) -> str:
@@ -82,6 +112,10 @@ def cmd_run(args) -> int:
     from pipeline.scenario import load_scene
 
     scene = load_scene(args.scenario, args.case, args.set or None)  # ScenarioError -> 2
+    problem = _out_problem(args.out)
+    if problem:
+        _err(problem)
+        return EXIT_SCENARIO
     from pipeline.runner import run_to_files
 
     from pipeline.simulation import SimulationError
@@ -107,6 +141,10 @@ def cmd_run(args) -> int:
 def cmd_sweep(args) -> int:
     from pipeline.sweep import SweepSetupError, run_sweep
 
+    problem = _out_problem(args.out)
+    if problem:
+        _err(problem)
+        return EXIT_SCENARIO
     try:
         table = run_sweep(args.scenario, args.sweep, cases=args.case or None,
                           overrides=args.set or None, out_dir=args.out,
@@ -255,10 +293,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--scheduler", metavar="ADDR", default=None,
                    help="tcp://HOST:PORT of a dask scheduler, or 'slurm' (see below); "
                         "default: a LocalCluster (or $DASK_SCHEDULER_ADDRESS)")
-    s.add_argument("--workers", metavar="N", type=int, default=None,
+    s.add_argument("--workers", metavar="N", type=_at_least_one, default=None,
                    help="worker processes of the LocalCluster (default: min(runs, CPUs)); "
                         "with --scheduler slurm, the number of batch jobs")
-    s.add_argument("--threads", metavar="N", type=int, default=1,
+    s.add_argument("--threads", metavar="N", type=_at_least_one, default=1,
                    help="numba threads per run (default: %(default)s; each worker runs "
                         "one run at a time)")
     s.set_defaults(func=cmd_sweep)

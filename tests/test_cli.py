@@ -169,3 +169,27 @@ def test_sweep_exits_1_when_a_run_failed(tmp_path):
     assert "1 completed, 0 skipped, 1 failed" in res.stdout
     assert f"runs table: {out / 'tiny.steps.runs.csv'}" in res.stdout
     assert (out / "tiny.steps.runs.csv").is_file()
+
+
+def test_out_that_is_a_file_is_refused_before_running(tmp_path, capsys):
+    """An --out that is a file (or under one) is an error before the run, not after it."""
+    f = tmp_path / "afile"
+    f.write_text("x")
+    for out in (f, f / "sub"):
+        code = main(["run", str(CASE5), "--case", "dry_bed", "--set", "numerics.dx=1.0",
+                     "--out", str(out)])
+        assert code == 2
+        err = capsys.readouterr().err
+        assert "--out" in err and "is a file, not a directory" in err and "Traceback" not in err
+        code = main(["sweep", str(CASE5), "--case", "dry_bed", "--out", str(out)])
+        assert code == 2 and "is a file" in capsys.readouterr().err
+    assert f.read_text() == "x"
+
+
+@pytest.mark.parametrize("value", ["0", "-2", "two"])
+def test_worker_and_thread_counts_must_be_at_least_one(value, capsys):
+    for opt in ("--workers", "--threads"):
+        with pytest.raises(SystemExit) as exc:
+            build_parser().parse_args(["sweep", str(CASE5), opt, value])
+        assert exc.value.code == 2
+        assert opt in capsys.readouterr().err
