@@ -427,3 +427,15 @@ def test_sweep_errors(tmp_path):
     bad_mode = BASE + '[[sweep]]\nname = "m"\nmode = "cartesian"\n[sweep.values]\ndx = [0.5]\n'
     msg = error_of(load_scenario, write(tmp_path, bad_mode, "mode.toml"))
     assert "mode = \"cartesian\"" in msg
+
+
+def test_a_dx_too_fine_for_this_machine_is_a_validation_error(monkeypatch):
+    """The particle count and a memory estimate, named on numerics.dx, before any run."""
+    import pipeline.scenario.resources as resources
+
+    monkeypatch.setattr(resources, "physical_memory", lambda: 2 ** 30)   # 1 GiB
+    with pytest.raises(ScenarioError) as exc:
+        load_scene(CASE5, "dry_bed", ["numerics.dx=1e-5"])        # 50 m / 1e-5 m
+    msg = str(exc.value)
+    assert "numerics.dx" in msg and "5,000,000 particles" in msg and "GiB" in msg
+    assert load_scene(CASE5, "dry_bed", ["numerics.dx=1e-3"]).numerics.dx == 1e-3

@@ -19,6 +19,7 @@ from . import overrides as _ov
 from .compare import EXACT_SOLUTIONS, Compare  # noqa: F401  (the [case.compare] table)
 from .errors import SceneIssues
 from .messages import error_lines, raise_lines
+from .resources import memory_issue
 from .sections import (
     SECTIONS,
     Bed,
@@ -118,6 +119,9 @@ class Scene(_Model):
         if self.numerics.dx >= length:
             issues.append((("numerics", "dx"), self.numerics.dx,
                            f"must be smaller than the domain length {length!r} m"))
+        too_big = memory_issue(self.domain, self.numerics.dx)
+        if too_big:
+            issues.append((("numerics", "dx"), self.numerics.dx, too_big))
         if self.bed.dx_b is not None and self.bed.dx_b >= length:
             issues.append((("bed", "dx_b"), self.bed.dx_b,
                            f"must be smaller than the domain length {length!r} m"))
