@@ -193,3 +193,14 @@ def test_worker_and_thread_counts_must_be_at_least_one(value, capsys):
             build_parser().parse_args(["sweep", str(CASE5), opt, value])
         assert exc.value.code == 2
         assert opt in capsys.readouterr().err
+
+
+def test_a_scene_without_water_is_a_clear_error(tmp_path, capsys):
+    out = tmp_path / "o"
+    code = main(["run", str(CASE5), "--case", "dry_bed", "--set", "water[0].depth=0.0",
+                 "--out", str(out)])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert str(CASE5) in err and "dry_bed" in err and "no particle has water" in err
+    assert "Traceback" not in err
+    assert not list(out.rglob("*.nc"))

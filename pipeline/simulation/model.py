@@ -267,7 +267,13 @@ def build_model(scene):
     d0 = depth[wet]
     n = int(wet.sum())
     if n == 0:
-        raise ValueError(f"scene {scene.name!r} has no water")
+        from ..scenario import ScenarioError
+
+        where = f"{scene.source}: " if scene.source else ""
+        raise ScenarioError(
+            f"{where}case {scene.name!r}: water: no particle has water (depth > 0 at the "
+            f"centres of the dx = {dx:g} m lattice{', outside the walls' if scene.walls else ''}): "
+            "give a region a positive depth, or a surface above the bed")
 
     # Bed and roughness: bottom particles only where they vary.
     dx_b = float(scene.dx_b)
