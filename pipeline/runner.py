@@ -5,7 +5,7 @@ The simulation knows no output format; this module chooses the writers: files st
 to ``OUT/<key>/`` (``run_to_files``) or records in memory (``run_scene``).
 """
 from .output.memory import MemoryWriter, RunResult, scene_grid, scene_grid_y
-from .output.run_files import read_summary, run_attrs, run_dir, write_summary
+from .output.run_files import completed_summary, run_attrs, run_dir, write_summary
 from .output.streaming import GridWriter, ParticleWriter
 from .simulation import Simulation, SimulationError
 
@@ -43,8 +43,8 @@ def run_to_files(scene, out_dir, progress=None, skip_existing=True):
     re-raises the SimulationError.
     """
     if skip_existing:
-        done = read_summary(out_dir, scene)
-        if done is not None and done.get("status") == "completed":
+        done = completed_summary(out_dir, scene)      # files checked against run.json
+        if done is not None:
             d = run_dir(out_dir, scene)
             return {"skipped": True, "summary": d / "run.json",
                     **{k: d / v for k, v in done.get("files", {}).items()}}

@@ -204,3 +204,36 @@ def test_a_scene_without_water_is_a_clear_error(tmp_path, capsys):
     assert str(CASE5) in err and "dry_bed" in err and "no particle has water" in err
     assert "Traceback" not in err
     assert not list(out.rglob("*.nc"))
+
+
+def test_a_complete_run_is_redone_when_its_files_are_missing_truncated_or_changed(tmp_path):
+    """run.json records each file's size and sha256; a run is skipped only when its files
+    still match them."""
+    from pipeline.output.run_files import completed_summary
+    from pipeline.runner import run_to_files
+    from pipeline.scenario import load_scene
+
+    scene = load_scene(CASE5, "dry_bed", ["numerics.dx=1.0"])
+    first = run_to_files(scene, tmp_path, progress=False)
+    checks = json.loads(first["summary"].read_text())["file_checks"]
+    assert set(checks) == {"particles.nc", "grid.nc"}
+    assert checks["grid.nc"]["bytes"] == first["grid"].stat().st_size
+    assert run_to_files(scene, tmp_path, progress=False)["skipped"]
+
+    first["grid"].unlink()                                        # deleted
+    assert completed_summary(tmp_path, scene) is None
+    again = run_to_files(scene, tmp_path, progress=False)
+    assert not again["skipped"] and again["grid"].is_file()
+
+    data = again["particles"].read_bytes()
+    again["particles"].write_bytes(data[: len(data) // 2])        # truncated
+    assert not run_to_files(scene, tmp_path, progress=False)["skipped"]
+
+    p = first["particles"]
+    b = bytearray(p.read_bytes())
+    b[-1] ^= 0xFF                                                 # same size, changed
+    p.write_bytes(bytes(b))
+    assert completed_summary(tmp_path, scene, checksum=False) is not None
+    assert completed_summary(tmp_path, scene) is None
+    assert not run_to_files(scene, tmp_path, progress=False)["skipped"]
+    assert run_to_files(scene, tmp_path, progress=False)["skipped"]

@@ -4,6 +4,7 @@ validated parameters and the package version. ``run.json`` is written last (atom
 run directory without it is unfinished. A failed or interrupted run keeps what it had
 written as ``particles.partial.nc``/``grid.partial.nc``.
 """
+import hashlib
 import json
 import os
 import pathlib
@@ -44,10 +45,55 @@ def write_summary(sim, out_dir, files, error=None):
         "times": [float(t) for t in sim.times], "diagnostics": sim.diagnostics,
         "files": {k: pathlib.Path(v).name for k, v in files.items() if v is not None},
     }
+    # sizes and checksums, so a later "already complete" is checked against the files
+    summary["file_checks"] = {name: file_check(d / name) for name in summary["files"].values()
+                              if (d / name).is_file()}
     tmp = d / "run.json.part"
     tmp.write_text(json.dumps(summary, indent=1, default=float))
     os.replace(tmp, d / "run.json")
     return d / "run.json"
+
+
+def file_check(path):
+    """{"bytes": size, "sha256": hex digest} of a file."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return {"bytes": os.path.getsize(path), "sha256": h.hexdigest()}
+
+
+def incomplete_reason(out_dir, scene, summary, checksum=True):
+    """Why a run recorded as completed in ``summary`` is not complete on disk (a file
+    missing, of another size or, with ``checksum``, content than ``run.json`` recorded),
+    or None."""
+    d = run_dir(out_dir, scene)
+    checks = summary.get("file_checks") or {}
+    for name in (summary.get("files") or {}).values():
+        f = d / name
+        if not f.is_file():
+            return f"{f} is missing"
+        want = checks.get(name)
+        if want is None:
+            continue                    # written before run.json recorded checks
+        if os.path.getsize(f) != want.get("bytes"):
+            return f"{f} has {os.path.getsize(f)} bytes, run.json recorded {want.get('bytes')}"
+        if checksum and file_check(f)["sha256"] != want.get("sha256"):
+            return f"{f} differs from what run.json recorded (sha256)"
+    return None
+
+
+def completed_summary(out_dir, scene, checksum=True):
+    """The ``run.json`` of a run that completed and whose files are as it recorded them,
+    else None (not run, failed, or files missing, truncated or, with ``checksum``,
+    changed)."""
+    try:
+        summary = read_summary(out_dir, scene)
+    except (OSError, ValueError):
+        return None
+    if not summary or summary.get("status") != "completed":
+        return None
+    return None if incomplete_reason(out_dir, scene, summary, checksum) else summary
 
 
 def read_summary(out_dir, scene):

@@ -102,7 +102,7 @@ def fallback_run_sweep(scenario_path, sweep=None, *, cases=None, overrides=None,
                        threads_per_worker=1, progress=None) -> pd.DataFrame:
     """Same signature and table as :func:`pipeline.sweep.run_sweep`, run serially here
     with :func:`pipeline.runner.run_to_files` (``scheduler``/``n_workers`` ignored)."""
-    from pipeline.output.run_files import read_summary, run_dir
+    from pipeline.output.run_files import completed_summary, read_summary, run_dir
     from pipeline.runner import run_to_files
 
     scenario, runs = _scenes(scenario_path, sweep, cases, overrides)
@@ -111,8 +111,8 @@ def fallback_run_sweep(scenario_path, sweep=None, *, cases=None, overrides=None,
     for case, swept, scene in runs:
         d = run_dir(out_dir, scene)
         status, error = "completed", ""
-        done = read_summary(out_dir, scene)
-        if done is not None and done.get("status") == "completed":
+        done = completed_summary(out_dir, scene)
+        if done is not None:
             status = "skipped"
         else:
             try:
@@ -209,7 +209,7 @@ def _job_scenes(job: Job) -> list:
 
 def pending_runs(jobs, runs_dir) -> int:
     """How many distinct runs of ``jobs`` are not complete on disk."""
-    from pipeline.output.run_files import read_summary
+    from pipeline.output.run_files import completed_summary
 
     keys = set()
     for job in jobs:
@@ -218,8 +218,7 @@ def pending_runs(jobs, runs_dir) -> int:
         except Exception:  # noqa: BLE001 - the job will report it when it runs
             continue
         for _, _, scene in scenes:
-            s = read_summary(runs_dir, scene)
-            if s is None or s.get("status") != "completed":
+            if completed_summary(runs_dir, scene, checksum=False) is None:
                 keys.add(scene.key())
     return len(keys)
 

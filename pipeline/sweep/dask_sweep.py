@@ -161,19 +161,11 @@ def plan_runs(scenario_path, sweep=None, *, cases=None, overrides=None) -> _Plan
 # --------------------------------------------------------------------------- on disk
 
 def _done_summary(out_dir, scene) -> Optional[dict]:
-    """``run.json`` of a completed run whose files are all there, else None."""
-    from pipeline.output.run_files import read_summary, run_dir
+    """``run.json`` of a completed run whose files are as it recorded them (sizes and
+    checksums), else None."""
+    from pipeline.output.run_files import completed_summary
 
-    try:
-        summary = read_summary(out_dir, scene)
-    except (OSError, ValueError):
-        return None
-    if not summary or summary.get("status") != "completed":
-        return None
-    d = run_dir(out_dir, scene)
-    if not all((d / name).is_file() for name in (summary.get("files") or {}).values()):
-        return None
-    return summary
+    return completed_summary(out_dir, scene)
 
 
 def _wall_s(summary: Optional[dict]) -> Optional[float]:
