@@ -118,10 +118,14 @@ def cmd_run(args) -> int:
         return EXIT_SCENARIO
     from pipeline.runner import run_to_files
 
+    from pipeline.output.run_files import RunningElsewhere
     from pipeline.simulation import SimulationError
 
     try:
         res = run_to_files(scene, args.out, progress=None, skip_existing=not args.force)
+    except RunningElsewhere as exc:
+        _err(str(exc))
+        return EXIT_FAILED_RUNS
     except SimulationError as exc:
         from pipeline.output.run_files import run_dir
 

@@ -5,7 +5,7 @@ The simulation knows no output format; this module chooses the writers: files st
 to ``OUT/<key>/`` (``run_to_files``) or records in memory (``run_scene``).
 """
 from .output.memory import MemoryWriter, RunResult, scene_grid, scene_grid_y
-from .output.run_files import completed_summary, run_attrs, run_dir, write_summary
+from .output.run_files import RunLock, completed_summary, run_attrs, run_dir, write_summary
 from .output.streaming import GridWriter, ParticleWriter
 from .simulation import Simulation, SimulationError
 
@@ -38,16 +38,31 @@ def run_to_files(scene, out_dir, progress=None, skip_existing=True):
 
     Returns a dict: ``skipped`` (bool) and the paths ``particles``, ``grid``, ``summary``.
 
-    An existing completed run is not redone (``skip_existing``). A run that goes unstable
+    An existing completed run is not redone (``skip_existing``). The run directory is
+    locked while the run writes (``RunningElsewhere`` if another live process has the same
+    key running). A run that goes unstable
     keeps what it had written (``*.partial.nc``), records the error in ``run.json`` and
     re-raises the SimulationError.
     """
-    if skip_existing:
-        done = completed_summary(out_dir, scene)      # files checked against run.json
-        if done is not None:
-            d = run_dir(out_dir, scene)
-            return {"skipped": True, "summary": d / "run.json",
-                    **{k: d / v for k, v in done.get("files", {}).items()}}
+    done = _already_complete(out_dir, scene) if skip_existing else None
+    if done is not None:
+        return done
+    with RunLock(out_dir, scene):                      # RunningElsewhere if it is taken
+        done = _already_complete(out_dir, scene) if skip_existing else None
+        return done if done is not None else _solve_to_files(scene, out_dir, progress)
+
+
+def _already_complete(out_dir, scene):
+    """The result dict of a run complete on disk (files checked against run.json), or None."""
+    done = completed_summary(out_dir, scene)
+    if done is None:
+        return None
+    d = run_dir(out_dir, scene)
+    return {"skipped": True, "summary": d / "run.json",
+            **{k: d / v for k, v in done.get("files", {}).items()}}
+
+
+def _solve_to_files(scene, out_dir, progress):
     sim = Simulation(scene, progress=progress)
     writers = file_writers(sim, out_dir)
     sim.output_writers.update(writers)

@@ -237,3 +237,26 @@ def test_a_complete_run_is_redone_when_its_files_are_missing_truncated_or_change
     assert completed_summary(tmp_path, scene) is None
     assert not run_to_files(scene, tmp_path, progress=False)["skipped"]
     assert run_to_files(scene, tmp_path, progress=False)["skipped"]
+
+
+def test_a_run_key_running_elsewhere_is_refused_and_a_stale_lock_taken_over(tmp_path, capsys):
+    from pipeline.output.run_files import run_dir
+    from pipeline.scenario import load_scene
+
+    argv = ["run", str(CASE5), "--case", "dry_bed", "--set", "numerics.dx=1.0",
+            "--out", str(tmp_path)]
+    scene = load_scene(CASE5, "dry_bed", ["numerics.dx=1.0"])
+    lock = run_dir(tmp_path, scene) / "run.lock"
+    lock.parent.mkdir(parents=True)
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        lock.write_text(str(other.pid))                   # a live process holds the key
+        assert main(argv) == 1
+        err = capsys.readouterr().err
+        assert "running elsewhere" in err and str(other.pid) in err
+        assert not (lock.parent / "run.json").exists() and lock.exists()
+    finally:
+        other.kill()
+        other.wait()
+    assert main(argv) == 0                                # its process is gone: taken over
+    assert (lock.parent / "run.json").exists() and not lock.exists()

@@ -96,6 +96,59 @@ def completed_summary(out_dir, scene, checksum=True):
     return None if incomplete_reason(out_dir, scene, summary, checksum) else summary
 
 
+class RunningElsewhere(RuntimeError):
+    """Another live process holds the run directory's lock (the same run key)."""
+
+
+class RunLock:
+    """``OUT/<key>/run.lock`` while a process writes the run: created exclusively with its
+    pid; a lock whose process is gone is taken over. Two runs of one key at once would
+    write the same files."""
+
+    def __init__(self, out_dir, scene):
+        self.path = run_dir(out_dir, scene) / "run.lock"
+
+    def __enter__(self):
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        for _ in range(2):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            except FileExistsError:
+                pid = _lock_pid(self.path)
+                if pid is not None and pid != os.getpid() and _alive(pid):
+                    raise RunningElsewhere(
+                        f"{self.path.parent}: running elsewhere (process {pid} holds "
+                        f"{self.path.name}); wait for it or remove the lock if it is stale"
+                    ) from None
+                self.path.unlink(missing_ok=True)       # stale: its process is gone
+                continue
+            with os.fdopen(fd, "w") as f:
+                f.write(str(os.getpid()))
+            return self
+        raise RunningElsewhere(f"{self.path}: could not take the lock")
+
+    def __exit__(self, *exc):
+        self.path.unlink(missing_ok=True)
+        return False
+
+
+def _lock_pid(path):
+    try:
+        return int(pathlib.Path(path).read_text().strip())
+    except (OSError, ValueError):
+        return None
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def read_summary(out_dir, scene):
     """The ``run.json`` of a finished run, or None."""
     f = run_dir(out_dir, scene) / "run.json"
