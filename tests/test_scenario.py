@@ -439,3 +439,15 @@ def test_a_dx_too_fine_for_this_machine_is_a_validation_error(monkeypatch):
     msg = str(exc.value)
     assert "numerics.dx" in msg and "5,000,000 particles" in msg and "GiB" in msg
     assert load_scene(CASE5, "dry_bed", ["numerics.dx=1e-3"]).numerics.dx == 1e-3
+
+
+@pytest.mark.parametrize("key, value", [("boundary.left.discharge", -0.18),
+                                        ("boundary.left.discharge", "0.18 - 0.01 * t")])
+def test_an_inflow_flowing_out_is_a_validation_error(key, value):
+    """Case 4's left inflow imposes a discharge along +x: a negative one (at once, or
+    later in the run) names the key, the value and the time."""
+    bump = ROOT / "scenarios" / "case4_bump.toml"
+    with pytest.raises(ScenarioError) as exc:
+        load_scene(bump, None, [f"{key}={value!r}" if isinstance(value, str) else f"{key}={value}"])
+    msg = str(exc.value)
+    assert "boundary.left.discharge" in msg and "into the domain" in msg and "at t =" in msg

@@ -13,6 +13,7 @@ import hashlib
 import json
 from typing import Any, Iterable, Mapping, Optional
 
+import numpy as np
 from pydantic import PrivateAttr, ValidationError, model_validator
 
 from . import overrides as _ov
@@ -36,7 +37,7 @@ from .sections import (
     _Model,
     inside,
 )
-from .series import SeriesX, Table, TimeTable
+from .series import SeriesT, SeriesX, Table, TimeTable
 from .walls import Wall, wall_issues
 
 __all__ = ["Scene"]
@@ -203,6 +204,18 @@ class Scene(_Model):
             if ob.velocity is not None and ob.discharge is not None:
                 issues.append((loc + ("discharge",), ob.discharge,
                                "give velocity or discharge, not both"))
+            inward = 1.0 if side == "left" else -1.0      # into the domain, along +x or -x
+            for key in ("velocity", "discharge"):
+                spec = getattr(ob, key)
+                if spec is None or not (self.output.times or self.output.t_end):
+                    continue
+                t = np.linspace(0.0, float(self.t_end), 2001)
+                vals = inward * np.asarray(SeriesT.of(spec).at(t), float) * np.ones_like(t)
+                if (vals < 0.0).any():
+                    k = int(np.argmin(vals))
+                    issues.append((loc + (key,), spec, f"an inflow at the {side} end flows "
+                                   f"{'+x' if side == 'left' else '-x'} (into the domain): "
+                                   f"{key} is {inward * vals[k]:g} at t = {t[k]:g} s"))
             missing = [k for k in self.tracer if k not in ob.tracer]
             if missing:
                 issues.append((loc + ("tracer",), dict(ob.tracer),
