@@ -177,3 +177,20 @@ def test_unstable_run_stops_with_clear_message_and_keeps_partial_files(tmp_path,
     summary = json.loads((d / "run.json").read_text())
     assert summary["status"] == "failed" and "particle 3" in summary["error"]
     assert (d / "grid.partial.nc").exists() and not (d / "grid.nc").exists()
+
+
+def test_a_tracer_narrower_than_the_spacing_is_not_lost_silently():
+    """C = 1 on [24.9, 25.1] m at dx = 0.5 m falls between particle centres: the run says
+    the particles carry 0 % of the declared solute (in run.json and on stderr); a region
+    whose edges lie on particle-cell edges carries all of it and says nothing."""
+    def spec(x):
+        return {"name": "narrow", "domain": {"x": [0.0, 50.0]},
+                "water": [{"x": [0.0, 50.0], "depth": 1.0}],
+                "tracer": {"C": {"initial": [{"x": x, "value": 1.0}]}},
+                "numerics": {"dx": 0.5}, "output": {"times": [0.5]}}
+
+    r = run_scene(Scene.model_validate(spec([24.9, 25.1])), progress=False)
+    (w,) = r.diagnostics["initial_warnings"]
+    assert "tracer C" in w and "carry 0 %" in w
+    r = run_scene(Scene.model_validate(spec([20.0, 30.0])), progress=False)
+    assert "initial_warnings" not in r.diagnostics

@@ -92,3 +92,25 @@ def initial_tracer(scene: "Scene", name: str, x: Any, y: Any = None) -> np.ndarr
         if m.any():
             c[m] = _at(region.value, xa[m], None if ya is None else ya[m])
     return c
+
+
+#: sub-samples per particle spacing (per axis) of the declared tracer mass
+SUBSAMPLES = 8
+
+
+def tracer_mass_lost(scene: "Scene", name: str, x: Any, y: Any, depth: Any, dx: float) -> float:
+    """Fraction of the declared solute of tracer ``name`` (its concentration integrated
+    over each particle's cell, ``SUBSAMPLES`` points per spacing and axis, times the
+    particle's depth) that the particles miss by taking the value at their centres
+    (positive: lost; a region narrower than dx between centres loses all of it)."""
+    xa = np.asarray(x, float)
+    ya = None if y is None else np.asarray(y, float)
+    d = np.asarray(depth, float)
+    k = (np.arange(SUBSAMPLES) + 0.5) / SUBSAMPLES - 0.5
+    if ya is None:
+        sub = [initial_tracer(scene, name, xa + o * dx) for o in k]
+    else:
+        sub = [initial_tracer(scene, name, xa + ox * dx, ya + oy * dx) for ox in k for oy in k]
+    declared = float((np.mean(sub, axis=0) * d).sum())
+    carried = float((initial_tracer(scene, name, xa, ya) * d).sum())
+    return (declared - carried) / declared if declared > 0.0 else 0.0

@@ -25,7 +25,7 @@ from ..sph.neighbours import make_cells, resize_cells
 from ..sph.rates import pair_pass
 from ..sph.state import FLUID, INACTIVE
 from .diffusion import Diffusion
-from .initial import initial_tracer, initial_water
+from .initial import initial_tracer, initial_water, tracer_mass_lost
 from .particles import Particles
 from .walls import fluid_mask, scene_walls
 
@@ -38,6 +38,9 @@ TERM_ADVECTION = "tracer_advection"
 TERM_DIFFUSION = "tracer_diffusion"
 TERM_WALLS = "wall_mirror_particles"
 TERM_OPEN = "open_boundaries_riemann"
+#: relative difference between the declared and the carried initial solute mass above
+#: which the run warns (a tracer region narrower than dx can fall between particles)
+TRACER_MASS_TOLERANCE = 0.01
 
 
 @dataclass
@@ -67,6 +70,7 @@ class Model:
     open: object = None
     next_id: int = 0
     n_inactive: int = 0
+    warnings: list = field(default_factory=list)     # about the initial state, for run.json
     newton_iterations: int = 0
     wall_reflections: int = 0
 
@@ -284,6 +288,7 @@ def build_model(scene):
     use_friction = not (n_const is not None and n_const == 0.0)
 
     names = list(scene.tracer.keys())
+    warnings = []
     du = np.array([float(scene.tracer[k].Du) for k in names], float)
     walls = scene_walls(scene)
 
@@ -308,6 +313,12 @@ def build_model(scene):
     p.reach[:n] = 2.0 * p.h_cap[:n]
     for k, name in enumerate(names):
         p.conc[k, :n] = initial_tracer(scene, name, xl[wet], None if yl is None else yl[wet])
+        lost = tracer_mass_lost(scene, name, xl[wet], None if yl is None else yl[wet], d0, dx)
+        if abs(lost) > TRACER_MASS_TOLERANCE:
+            warnings.append(f"tracer {name}: the particles carry {100 * (1 - lost):.3g} % of "
+                            f"the declared solute (values at their centres, dx = {dx:g} m): "
+                            f"{'a region narrower than dx, or ' if lost > 0.5 else ''}edges "
+                            "between particle centres; a smaller dx comes closer")
     if n_const is not None:
         p.nman[:] = n_const
     if not use_bed:
@@ -347,6 +358,7 @@ def build_model(scene):
         lattice_sum=lattice_sum(float(num.h_factor), dim),
     )
     model.next_id = n
+    model.warnings = warnings
     from .openbc import OpenBoundaries
 
     model.open = OpenBoundaries(model, scene)

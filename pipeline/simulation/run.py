@@ -50,6 +50,8 @@ class Simulation:
     def __init__(self, scene, progress=None):
         self.scene = scene
         self.model = build_model(scene)
+        for w in self.model.warnings:           # said once, at the start, and in run.json
+            print(f"warning: {scene.name}: {w}", file=sys.stderr)
         self.splitting = scene_splitting(self.model)
         self.cfl = float(scene.numerics.cfl)
         self.dt_initial = scene.numerics.dt_initial
@@ -301,6 +303,8 @@ class Simulation:
                 d[f"diffusion_{k}"] = kind(getattr(dif, k, 0))
         d["wall_reflections"] = int(self.model.wall_reflections)
         d["t_final"] = self.time
+        if self.model.warnings:
+            d["initial_warnings"] = list(self.model.warnings)
         if self.splitting is not None:
             d["split_particles"] = int(self.splitting.count)
             if self.splitting.count and "particle_splitting" not in self.terms:
