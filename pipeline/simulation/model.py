@@ -288,7 +288,7 @@ def build_model(scene):
     use_friction = not (n_const is not None and n_const == 0.0)
 
     names = list(scene.tracer.keys())
-    warnings = []
+    notes = []                  # about the initial state (Model.warnings)
     du = np.array([float(scene.tracer[k].Du) for k in names], float)
     walls = scene_walls(scene)
 
@@ -315,7 +315,7 @@ def build_model(scene):
         p.conc[k, :n] = initial_tracer(scene, name, xl[wet], None if yl is None else yl[wet])
         lost = tracer_mass_lost(scene, name, xl[wet], None if yl is None else yl[wet], d0, dx)
         if abs(lost) > TRACER_MASS_TOLERANCE:
-            warnings.append(f"tracer {name}: the particles carry {100 * (1 - lost):.3g} % of "
+            notes.append(f"tracer {name}: the particles carry {100 * (1 - lost):.3g} % of "
                             f"the declared solute (values at their centres, dx = {dx:g} m): "
                             f"{'a region narrower than dx, or ' if lost > 0.5 else ''}edges "
                             "between particle centres; a smaller dx comes closer")
@@ -358,7 +358,7 @@ def build_model(scene):
         lattice_sum=lattice_sum(float(num.h_factor), dim),
     )
     model.next_id = n
-    model.warnings = warnings
+    model.warnings = notes
     from .openbc import OpenBoundaries
 
     model.open = OpenBoundaries(model, scene)

@@ -17,7 +17,7 @@ paper's 0.9 h_parent: 3.8 % at 0.05 m.
 """
 import numpy as np
 
-from ..sph.plane.split import ALPHA, EPS, split_candidates, split_particles
+from ..sph.plane.split import EPS, split_candidates, split_particles
 from .walls import fluid_mask
 
 MASS_FLOOR = 0.99
@@ -32,7 +32,6 @@ class Splitting:
         n = p.n
         self.area_max = (float(factor) * model.dx0) ** 2
         self.m_min = MASS_FLOOR * float(p.m[:n].min()) if n else 0.0
-        self.h_factor = float(model.scene.numerics.h_factor)
         d = model.scene.domain
         self.box = np.array([float(d.x[0]), float(d.x[1]), float(d.y[0]), float(d.y[1])])
         self.walls = np.array([d.left == "wall", d.right == "wall", d.south == "wall",
@@ -70,8 +69,7 @@ class Splitting:
                 return 0
         model.ensure_room(6 * k)
         p = model.p
-        p.n = split_particles(p.n, p.state, self.out, k, model.next_id, self.box, self.walls,
-                               EPS, ALPHA, self.h_factor)
+        p.n = split_particles(p.n, p.state, self.out, k, model.next_id, self.box, self.walls)
         model.next_id += 6 * k
         self.count += k
         return k

@@ -51,7 +51,7 @@ def _inside(c, lo, hi, wall_lo, wall_hi):
 
 
 @njit(cache=True, nogil=True)
-def split_particles(n, p, parents, count, next_id, box, walls, eps, alpha, h_factor):
+def split_particles(n, p, parents, count, next_id, box, walls):
     """Split ``parents[:count]`` (fluid particles 0..n-1) into seven daughters each: the
     parent becomes the centre daughter, the six others are written at n, n + 1, ... (the
     caller has made room for 6 count more). A daughter placed beyond a wall side of the box
@@ -78,11 +78,8 @@ def split_particles(n, p, parents, count, next_id, box, walls, eps, alpha, h_fac
         i = parents[k]
         mi = m[i]
         hi = h[i]
-        r = eps * hi
-        # daughters' smoothing length: alpha h_i, or where alpha <= 0 the one their own
-        # mass asks for, h_factor sqrt(m / rho) (as for a lattice particle)
-        hc = alpha * hi if alpha > 0.0 else h_factor * math.sqrt(LAMBDA_C * mi / rho[i])
-        hv = alpha * hi if alpha > 0.0 else h_factor * math.sqrt(LAMBDA_V * mi / rho[i])
+        r = EPS * hi
+        hd = ALPHA * hi
         for s in range(6):
             ang = s * (math.pi / 3.0)
             kind[j] = 0
@@ -95,8 +92,8 @@ def split_particles(n, p, parents, count, next_id, box, walls, eps, alpha, h_fac
             m[j] = LAMBDA_V * mi
             rho[j] = rho[i]
             rho0[j] = rho[i]
-            h[j] = hv
-            h0[j] = hv
+            h[j] = hd
+            h0[j] = hd
             beta[j] = 1.0
             h_cap[j] = h_cap[i]
             reach[j] = reach[i]
@@ -109,6 +106,6 @@ def split_particles(n, p, parents, count, next_id, box, walls, eps, alpha, h_fac
             j += 1
         m[i] = LAMBDA_C * mi
         rho0[i] = rho[i]
-        h[i] = hc
-        h0[i] = hc
+        h[i] = hd
+        h0[i] = hd
     return j
