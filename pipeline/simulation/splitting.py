@@ -13,7 +13,11 @@ Measured (2D dam break over a dry bed, ``scenarios/dambreak_2d.toml``, grid cent
 against Ritter at t = 0.5 s, ``tests/test_plane.py``): rel. L1 of depth 2.7 / 1.6 / 0.9 %
 at dx = 0.1 / 0.05 / 0.025 m with splitting, 6.0 / 5.5 / 5.4 % without. Daughters with
 the smoothing length their own mass asks for (h_factor sqrt(m / rho)) instead of the
-paper's 0.9 h_parent: 3.8 % at 0.05 m.
+paper's 0.9 h_parent: 3.8 % at 0.05 m. More generations (a lower ``MASS_FLOOR``, or a new
+split once a particle's depth falls 2.25x since it was made), other thresholds, a turned
+hexagon and a split in two along the flow were measured no better (issue 8: the numbers
+and what limits the centre line, the stretched daughters' kernel sum and the split
+interface standing at the dam, are in ``scenarios/dambreak_2d.toml``).
 """
 import numpy as np
 
