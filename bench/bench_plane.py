@@ -7,8 +7,9 @@ Each run is a process of its own with NUMBA_NUM_THREADS set (kernels from numba'
 a short warm-up run is not timed). Target (issue 8): >= 1e6 particle-steps/s on one core
 and >= 1.6x that on two. Particle-steps are the steps times the mean of the particle counts
 at the start and the end (splitting adds particles). Measured 2026-12-15, idle 2-core
-machine: with splitting 4.7e5 (1 thread) / 7.3e5 (2 threads); --set numerics.split=0
-1.1e6 / 1.7e6-2.0e6; 5b (1D) 7.4e6 / 1.15e7.
+machine, this script: with splitting 6.9e5 (1 thread) / 1.06e6 (2 threads); the commit
+before (each pair computed from both sides, cells of 2 h0) 4.8e5 / 6.4e5 in the same
+minutes; 5b (1D) 7.8e6 / 1.1e7 (before 6.8e6 / 1.0e7).
 """
 import argparse
 import json

@@ -72,7 +72,11 @@ def _scene(d, n_side=14, dx=1.0, seed=3):
     return p, sc, cells, n
 
 
-def _solve(p, sc, cells, n, d):
+def _solve(p, sc, cells, n, d, parts=None):
+    """Density and forces; ``parts``: the blocks of the pair-force loop (default: one per
+    thread of numba's pool)."""
+    if parts is not None:
+        sc = sc._replace(acc_t=np.zeros((parts,) + sc.acc.shape), drho_t=np.zeros((parts, n)))
     s = lattice_sum(1.3, d)
     build_cells(p.x, n, cells)
     gather_sorted(n, cells.order, p.x, sc.xs)
@@ -80,8 +84,8 @@ def _solve(p, sc, cells, n, d):
     summation_density(n, p, sc, cells, 1e-12, 50, s)
     cell_max_h(n, p.h, cells)
     pair_coefficients(n, p, sc, G, RHO_W)
-    gather_pair_fields(n, cells.order, p, sc)
-    internal_acceleration(n, p, sc, cells, G, RHO_W, 0.01, True)
+    gather_pair_fields(n, n, cells.order, p, sc)
+    internal_acceleration(n, n, p, sc, cells, G, RHO_W, 0.01, True)
     return s
 
 
@@ -107,10 +111,12 @@ def test_density_meets_the_summation_with_variable_h(d):
     assert np.ptp(h) > 0.05 * h.mean()        # h really varies
 
 
-@pytest.mark.parametrize("d", [1, 2])
-def test_acceleration_equals_the_variational_formula_and_conserves_momentum(d):
+@pytest.mark.parametrize("d,parts", [(1, None), (2, None), (1, 5), (2, 1), (2, 7)])
+def test_acceleration_equals_the_variational_formula_and_conserves_momentum(d, parts):
+    """Each pair is computed once and added to both sides (in blocks of the slots): the sum
+    is still the formula's, for any number of blocks."""
     p, sc, cells, n = _scene(d)
-    _solve(p, sc, cells, n, d)
+    _solve(p, sc, cells, n, d, parts)
     sep, r = _pairs(p.x, d)
     h, rho, beta, m, v = p.h, p.rho, p.beta, p.m, p.v
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -166,3 +172,26 @@ def test_plane_lattice_sum_makes_uniform_water_exact():
                                rtol=1e-12)
     inner = np.all((p.x > 7.0) & (p.x < 13.0), axis=1)
     np.testing.assert_allclose(np.linalg.norm(sc.acc[inner], axis=1), 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("d", [1, 2])
+def test_reach_of_each_cell_is_the_largest_h_whose_box_covers_it(d):
+    """``cell_max_h``: reach[c] is the largest h_j over the particles whose box of cells,
+    k(h_j) = ceil(2 h_j / cw) + 1 cells each way of their own cell, holds c (in a plane
+    spread by rows, then columns): against the direct sum over particles."""
+    rng = np.random.default_rng(3)
+    n, cw = 300, 0.5
+    shape = (40,) if d == 1 else (23, 17)
+    pos = rng.uniform(0.0, cw * np.array(shape), (n, len(shape)))
+    x = pos[:, 0].copy() if d == 1 else pos
+    h = rng.lognormal(-1.5, 0.8, n)
+    cells = make_cells([0.0] * len(shape), cw, shape, n)
+    build_cells(x, n, cells)
+    cell_max_h(n, h, cells)
+    idx = np.floor(pos / cw).astype(int)
+    want = np.zeros(shape[::-1])                     # (ny, nx): cells numbered x fastest
+    for j in range(n):
+        k = int(np.ceil(2.0 * h[j] / cw)) + 1
+        box = tuple(slice(max(0, idx[j, a] - k), idx[j, a] + k + 1) for a in range(len(shape)))[::-1]
+        want[box] = np.maximum(want[box], h[j])
+    np.testing.assert_array_equal(cells.reach, want.ravel())

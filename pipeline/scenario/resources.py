@@ -9,6 +9,18 @@ from typing import Optional
 #: storage of one particle (state, scratch, wall ghosts, cells), measured on case 5b and
 #: case 6: about 1.1 and 1.6 KB at the start; with room to grow
 BYTES_PER_PARTICLE = {1: 1536, 2: 2048}
+#: and per thread of numba's pool: the pair-force loop's private parts (acceleration and
+#: density rate, ``sph.state`` ``acc_t``, ``drho_t``), with the same room to grow
+BYTES_PER_PARTICLE_THREAD = {1: 32, 2: 48}
+
+
+def pool_threads() -> int:
+    """numba's thread pool size as numba will read it (``NUMBA_NUM_THREADS``, else the CPU
+    count), without importing numba."""
+    try:
+        return max(1, int(os.environ["NUMBA_NUM_THREADS"]))
+    except (KeyError, ValueError):
+        return os.cpu_count() or 1
 
 
 def physical_memory() -> Optional[int]:
@@ -26,7 +38,7 @@ def memory_issue(domain, dx) -> Optional[str]:
     if domain.y is not None:
         n *= float(domain.y[1] - domain.y[0]) / float(dx)
         dim = 2
-    need = n * BYTES_PER_PARTICLE[dim]
+    need = n * (BYTES_PER_PARTICLE[dim] + pool_threads() * BYTES_PER_PARTICLE_THREAD[dim])
     have = physical_memory()
     if have is None or need <= have:
         return None

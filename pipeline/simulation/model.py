@@ -41,6 +41,11 @@ TERM_OPEN = "open_boundaries_riemann"
 #: relative difference between the declared and the carried initial solute mass above
 #: which the run warns (a tracer region narrower than dx can fall between particles)
 TRACER_MASS_TOLERANCE = 0.01
+#: width of the neighbour cells in units of the initial smoothing length: a pair loop scans
+#: the rows of cells that overlap the box around a particle, so narrower cells scan fewer
+#: particles out of reach (case 6 at dx = 0.05 m, one thread: the pair pass 30.6 -> 28.5 ms
+#: from 2 h0 to h0; 0.5 h0 no better: more rows and a wider reach dilation)
+CELL_WIDTH = 1.0
 
 
 @dataclass
@@ -340,7 +345,7 @@ def build_model(scene):
     if walls:
         terms.append(TERM_WALLS)
 
-    cw = 2.0 * h0
+    cw = CELL_WIDTH * h0
     pad = 2.0 * float(p.h_cap[:n].max()) + cw
     lo = [float(scene.domain.x[0]) - pad]
     hi = [float(scene.domain.x[1]) + pad]

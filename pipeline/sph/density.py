@@ -17,7 +17,7 @@ longer depends on rho, so the grad-h correction vanishes).
 """
 from numba import njit, prange
 
-from .geometry import dim, distance, kernel_norm, point, row_cells, row_range, separation
+from .geometry import dim, distance, dot, kernel_norm, point, row_cells, row_range, separation
 from .geometry import smoothing_length
 from .kernels import FAST, dw_shape, w_shape
 from .neighbours import CellGrid
@@ -31,13 +31,18 @@ def _sums(xs, ms, grid, start, count, pi, hi):
     s = 0.0
     sr = 0.0
     radius = 2.0 * hi
+    r_max2 = radius * radius
     r0, r1 = row_range(grid, pi, radius)
     for row in range(r0, r1 + 1):
         c0, c1 = row_cells(grid, pi, radius, row)
         # the cells of a row are consecutive in cell order: one flat loop over them
         for idx in range(start[c0], start[c1] + count[c1]):
-            r = distance(separation(pi, point(xs, idx)))
-            q = r * inv_h            # the shapes vanish for q >= 2: no branch
+            d = separation(pi, point(xs, idx))
+            r2 = dot(d, d)
+            if r2 >= r_max2:         # out of the support: no square root, no shapes
+                continue
+            r = distance(d)
+            q = r * inv_h
             mw = ms[idx]
             s += mw * w_shape(q)
             sr += mw * r * dw_shape(q)

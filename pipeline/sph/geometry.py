@@ -35,11 +35,13 @@ def _stub(name):
     return stub
 
 
-_NAMES = ("dim point zero separation distance dot axpy quotient unit store add_to speed finite "
+_NAMES = ("dim point zero separation distance dot axpy quotient unit store add_to "
+          "add_to_part sum_parts speed finite "
           "along_x set_along_x dilate_max "
           "kernel_norm gradient_norm smoothing_length cell_index row_range row_cells "
           "cell_gap").split()
-(dim, point, zero, separation, distance, dot, axpy, quotient, unit, store, add_to, speed, finite,
+(dim, point, zero, separation, distance, dot, axpy, quotient, unit, store, add_to,
+ add_to_part, sum_parts, speed, finite,
  along_x, set_along_x, dilate_max,
  kernel_norm, gradient_norm, smoothing_length, cell_index, row_range, row_cells,
  cell_gap) = (_stub(n) for n in _NAMES)
@@ -160,6 +162,42 @@ def _add_to(arr, i, s, val):
     if _line(arr):
         def impl(arr, i, s, val):
             arr[i] += s * val
+        return impl
+
+
+@overload(add_to_part, inline="always")
+def _add_to_part(arr, b, i, s, val):
+    """arr[b, i] += s val for a vector field split in parts along a leading axis (shape
+    (B, n) or (B, n, 2): one part per block of a parallel pair loop)."""
+    if isinstance(arr, types.Array) and arr.ndim == 3:
+        def impl(arr, b, i, s, val):
+            arr[b, i, 0] += s * val[0]
+            arr[b, i, 1] += s * val[1]
+        return impl
+    if isinstance(arr, types.Array) and arr.ndim == 2:
+        def impl(arr, b, i, s, val):
+            arr[b, i] += s * val
+        return impl
+
+
+@overload(sum_parts)
+def _sum_parts(arr, b0, b1, i):
+    """The vector sum over parts b0 <= b < b1 of arr[b, i], in order of b."""
+    if isinstance(arr, types.Array) and arr.ndim == 3:
+        def impl(arr, b0, b1, i):
+            a0 = 0.0
+            a1 = 0.0
+            for b in range(b0, b1):
+                a0 += arr[b, i, 0]
+                a1 += arr[b, i, 1]
+            return (a0, a1)
+        return impl
+    if isinstance(arr, types.Array) and arr.ndim == 2:
+        def impl(arr, b0, b1, i):
+            a = 0.0
+            for b in range(b0, b1):
+                a += arr[b, i]
+            return a
         return impl
 
 
@@ -338,39 +376,49 @@ def _cell_gap(grid, p, c):
 
 
 @overload(dilate_max)
-def _dilate_max(grid, hmax, reach):
+def _dilate_max(grid, hmax, reach, spread):
     """reach[c] = the largest h of any particle whose support (2 h) can reach cell c: each
-    cell's hmax spread over the cells within 2 hmax of it (a box of cells). A pair loop
-    searching 2 max(h_i, reach[cell of i]) around i finds every j with r < 2 max(h_i, h_j),
-    without the domain-wide largest h."""
+    cell's hmax spread over the cells within k(hmax) = ceil(2 hmax / cw) + 1 of it (a box of
+    cells). A pair loop searching 2 max(h_i, reach[cell of i]) around i finds every j with
+    r < 2 max(h_i, h_j), without the domain-wide largest h.
+
+    In a plane the box is spread by rows, then by columns (``spread`` holds the first
+    pass): exact, because k grows with h, so the largest value a cell receives along its
+    row also carries the widest reach along the column (O(cells k), not O(cells k^2))."""
     if grid.types[2].count == 1:
-        def impl(grid, hmax, reach):
-            nc = grid.shape[0]
-            reach[:] = 0.0
-            for c in range(nc):
-                hc = hmax[c]
-                if hc <= 0.0:
-                    continue
-                k = int(math.ceil(2.0 * hc / grid.cw)) + 1
-                for d in range(max(0, c - k), min(nc, c + k + 1)):
-                    if hc > reach[d]:
-                        reach[d] = hc
+        def impl(grid, hmax, reach, spread):
+            _spread_max(hmax, reach, grid.shape[0], 1, grid.cw, 0)
         return impl
 
-    def impl(grid, hmax, reach):
+    def impl(grid, hmax, reach, spread):
         nx = grid.shape[0]
         ny = grid.shape[1]
-        reach[:] = 0.0
+        _spread_max(hmax, spread, nx, ny, grid.cw, 0)      # along each row (x)
+        _spread_max(spread, reach, nx, ny, grid.cw, 1)     # then along each column (y)
+    return impl
+
+
+def _spread_max(src, dst, nx, ny, cw, axis):
+    pass
+
+
+@overload(_spread_max)
+def _spread_max_impl(src, dst, nx, ny, cw, axis):
+    def impl(src, dst, nx, ny, cw, axis):
+        """dst[c'] = the largest src[c] with c' within k(src[c]) cells of c along ``axis``
+        (0: x, 1: y), k(h) = ceil(2 h / cw) + 1."""
+        dst[:] = 0.0
+        stride = 1 if axis == 0 else nx
+        length = nx if axis == 0 else ny
         for c in range(nx * ny):
-            hc = hmax[c]
+            hc = src[c]
             if hc <= 0.0:
                 continue
             cy = c // nx
-            cx = c - cy * nx
-            k = int(math.ceil(2.0 * hc / grid.cw)) + 1
-            for dy in range(max(0, cy - k), min(ny, cy + k + 1)):
-                for dx in range(max(0, cx - k), min(nx, cx + k + 1)):
-                    d = dy * nx + dx
-                    if hc > reach[d]:
-                        reach[d] = hc
+            a = c - cy * nx if axis == 0 else cy
+            k = int(math.ceil(2.0 * hc / cw)) + 1
+            for t in range(max(0, a - k), min(length, a + k + 1)):
+                d = c + (t - a) * stride
+                if hc > dst[d]:
+                    dst[d] = hc
     return impl

@@ -13,10 +13,11 @@ Wbar_ij is the mean of the kernels at h_i and h_j. Bed slope and friction are se
 """
 import math
 
+import numpy as np
 from numba import njit, prange
 
-from .geometry import axpy, cell_gap, distance, dot, gradient_norm, point, row_cells, row_range
-from .geometry import separation, store, unit, zero
+from .geometry import add_to_part, axpy, dim, distance, dot, gradient_norm, point, row_cells
+from .geometry import row_range, separation, store, sum_parts, unit, zero
 from .kernels import FAST, dw_shape
 from .neighbours import CellGrid
 
@@ -43,8 +44,9 @@ def pair_coefficients(n_all, p, sc, g, rho_w):
 
 
 @njit(cache=True, nogil=True)
-def gather_pair_fields(n_all, order, p, sc):
-    """The j-side fields of the pair loop in cell order (x and m are gathered already)."""
+def gather_pair_fields(n, n_all, order, p, sc):
+    """The fields of the pair loop in cell order (x and m are gathered already), and which
+    slots hold fluid particles (not a wall ghost, ``>= n``, a buffer or an inactive one)."""
     for idx in range(n_all):
         j = order[idx]
         sc.vs[idx] = p.v[j]
@@ -52,31 +54,66 @@ def gather_pair_fields(n_all, order, p, sc):
         sc.ihs[idx] = sc.inv_h[j]
         sc.pcs[idx] = sc.pc[j]
         sc.css[idx] = sc.csnd[j]
+        sc.fluid_s[idx] = j < n and p.kind[j] == 0
+
+
+#: iterations of the block loop per block (all but the first of each are empty): numba's
+#: default split of a parallel range (equal parts, one per thread) and the chunks of
+#: ``simulation.run.PARALLEL_CHUNK`` iterations both hand out whole blocks
+BLOCK_STRIDE = 256
+
+
+@njit(cache=True, nogil=True)
+def pair_blocks(n_all, nb, x, ms, rhos, ihs, bounds):
+    """Cut slots ``0..n_all-1`` (cell order) into ``nb`` consecutive blocks of about equal
+    work: ``bounds[b]..bounds[b+1]``. The work of a slot is its estimated neighbour count,
+    (2 h)^d_m rho / m up to a constant (a split daughter has several times a lattice
+    particle's)."""
+    dm = dim(x)
+    total = 0.0
+    for ii in range(n_all):
+        if ms[ii] > 0.0:
+            hd = 1.0 / ihs[ii]
+            total += (hd * hd if dm == 2 else hd) * rhos[ii] / ms[ii]
+    bounds[0] = 0
+    b = 1
+    acc = 0.0
+    for ii in range(n_all):
+        while b < nb and acc >= total * b / nb:
+            bounds[b] = ii
+            b += 1
+        if ms[ii] > 0.0:
+            hd = 1.0 / ihs[ii]
+            acc += (hd * hd if dm == 2 else hd) * rhos[ii] / ms[ii]
+    while b <= nb:
+        bounds[b] = n_all
+        b += 1
 
 
 @njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
-def internal_acceleration(n, p, sc, cells, g, rho_w, eta, viscosity):
+def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, viscosity):
     """Write the pressure (+ viscosity) acceleration of fluid particles 0..n-1 into
-    ``sc.acc``.
+    ``sc.acc`` (0 for the others).
 
-    The j side is read in cell order (``sc.xs, sc.vs, sc.ms, ...``: sequential memory
-    access). The same loop gives the grad-h continuity equation
+    Each pair is computed once (the pair force is antisymmetric: f_ij below is symmetric in
+    i and j). The slots in cell order are cut into ``nb`` blocks of about equal work
+    (``pair_blocks``); a block pairs each of its slots with the slots after it and adds
+    the pair to both sides in its own part of ``sc.acc_t`` / ``sc.drho_t``; the parts are
+    then summed in block order. Which thread runs a block does not matter, so a run is
+    reproducible bit for bit at a given thread count (and differs between thread counts by
+    the order of the sums only). Ghosts and buffer particles act on fluid particles and
+    receive nothing. The same loop gives the grad-h continuity equation
     D rho_i / Dt = (1 / beta_i) sum_j m_j v_ij . grad_i W(x_ij, h_i) into ``sc.drho``: it
     only predicts the density of the next step, the Newton-Raphson starting guess.
     """
     av = 1.0 if viscosity else 0.0
     inv_gp = 2.0 * rho_w / g           # pc = g / (2 rho_w beta): drho needs 1 / beta
     eta2 = eta * eta
-    kind = p.kind
     x = p.x
-    v = p.v
-    h = p.h
-    rho = p.rho
     acc = sc.acc
     drho = sc.drho
-    inv_h = sc.inv_h
-    pc = sc.pc
-    csnd = sc.csnd
+    acc_t = sc.acc_t
+    drho_t = sc.drho_t
     xs = sc.xs
     vs = sc.vs
     ms = sc.ms
@@ -84,55 +121,87 @@ def internal_acceleration(n, p, sc, cells, g, rho_w, eta, viscosity):
     pcs = sc.pcs
     css = sc.css
     rhos = sc.rhos
+    fluid_s = sc.fluid_s
+    order = cells.order
     start = cells.start
     count = cells.count
-    hmax = cells.hmax
     reach = cells.reach
     cell_of = cells.cell_of
     lo = cells.grid.lo
     cw = cells.grid.cw
     shape = cells.grid.shape
-    for i in prange(n):
-        if kind[i] != 0:
-            store(acc, i, zero(x))
-            drho[i] = 0.0
+    nb = acc_t.shape[0]
+    bounds = np.empty(nb + 1, np.int64)
+    pair_blocks(n_all, nb, x, ms, rhos, ihs, bounds)
+    for it in prange(nb * BLOCK_STRIDE):
+        if it % BLOCK_STRIDE != 0:
             continue
-        grid = CellGrid(lo, cw, shape)
-        pi = point(x, i)
-        hi = h[i]
-        inv_hi = inv_h[i]
-        ai = gradient_norm(x, inv_hi)           # dW/dr(r, h) = a_d(h) / h dw_shape(r / h)
-        pci = pc[i]
-        vi = point(v, i)
-        rhoi = rho[i]
-        csi = csnd[i]
-        a = zero(x)
-        dr = 0.0
-        radius = 2.0 * max(hi, reach[cell_of[i]])
-        r0, r1 = row_range(grid, pi, radius)
-        for row in range(r0, r1 + 1):
-            c0, c1 = row_cells(grid, pi, radius, row)
-            for c in range(c0, c1 + 1):
-                if cell_gap(grid, pi, c) >= 2.0 * max(hi, hmax[c]):
-                    continue
-                for idx in range(start[c], start[c] + count[c]):
-                    d = separation(pi, point(xs, idx))
-                    r = distance(d)
-                    ihj = ihs[idx]
-                    if r * min(inv_hi, ihj) >= 2.0 or r == 0.0:
+        b = it // BLOCK_STRIDE
+        b_lo = bounds[b]
+        acc_t[b, b_lo:n_all] = 0.0          # a block adds only to the slots from its first on
+        drho_t[b, b_lo:n_all] = 0.0
+        for ii in range(b_lo, bounds[b + 1]):
+            mi = ms[ii]
+            if mi == 0.0:
+                continue
+            fi = fluid_s[ii]
+            grid = CellGrid(lo, cw, shape)
+            pi = point(xs, ii)
+            inv_hi = ihs[ii]
+            ai = gradient_norm(x, inv_hi)       # dW/dr(r, h) = a_d(h) / h dw_shape(r / h)
+            pci = pcs[ii]
+            vi = point(vs, ii)
+            rhoi = rhos[ii]
+            csi = css[ii]
+            a = zero(x)
+            dr = 0.0
+            radius = 2.0 * max(1.0 / inv_hi, reach[cell_of[order[ii]]])
+            r0, r1 = row_range(grid, pi, radius)
+            for row in range(r0, r1 + 1):
+                c0, c1 = row_cells(grid, pi, radius, row)
+                # the cells of a row are consecutive in cell order: the slots after ii
+                for jj in range(max(start[c0], ii + 1), start[c1] + count[c1]):
+                    fj = fluid_s[jj]
+                    if not (fi or fj):
                         continue
+                    d = separation(pi, point(xs, jj))
+                    ihj = ihs[jj]
+                    # out of reach of both supports: decided on r^2, before the square root
+                    r2 = dot(d, d)
+                    ih_min = min(inv_hi, ihj)
+                    if r2 * ih_min * ih_min >= 4.0 or r2 == 0.0:
+                        continue
+                    r = distance(d)
                     e = unit(d, r)
                     dwi = dw_shape(r * inv_hi) * ai
                     dwj = dw_shape(r * ihj) * gradient_norm(x, ihj)
-                    vij = separation(vi, point(vs, idx))
-                    f = dwi * pci + dwj * pcs[idx]
+                    vij = separation(vi, point(vs, jj))
+                    f = dwi * pci + dwj * pcs[jj]
                     vdotx = dot(vij, d)
                     if vdotx < 0.0:
-                        pi_ij = -av * (csi + css[idx]) * vdotx / (
-                            (rhoi + rhos[idx]) * math.sqrt(r * r + eta2))
+                        pi_ij = -av * (csi + css[jj]) * vdotx / (
+                            (rhoi + rhos[jj]) * math.sqrt(r2 + eta2))
                         f += pi_ij * 0.5 * (dwi + dwj)
-                    mj = ms[idx]
+                    ve = dot(vij, e)
+                    mj = ms[jj]
                     a = axpy(a, -mj * f, e)
-                    dr += mj * dot(vij, e) * dwi
-        store(acc, i, a)
-        drho[i] = dr * pci * inv_gp
+                    dr += mj * ve * dwi
+                    if fj:                      # Newton's third law: -f on j, along -e
+                        add_to_part(acc_t, b, jj, mi * f, e)
+                        drho_t[b, jj] += mi * ve * dwj
+            if fi:
+                add_to_part(acc_t, b, ii, 1.0, a)
+                drho_t[b, ii] += dr
+    for ii in prange(n_all):
+        i = order[ii]
+        if i >= n:
+            continue
+        if fluid_s[ii]:
+            b_hi = 1                            # the blocks that start at or before ii
+            while b_hi < nb and bounds[b_hi] <= ii:
+                b_hi += 1
+            store(acc, i, sum_parts(acc_t, 0, b_hi, ii))
+            drho[i] = sum_parts(drho_t, 0, b_hi, ii) * pcs[ii] * inv_gp
+        else:
+            store(acc, i, zero(x))
+            drho[i] = 0.0

@@ -13,10 +13,11 @@ Bundles (named tuples, which numba passes and caches as one argument):
 ``CellGrid(lo, cw, shape)``
     lower corner (tuple of d_m floats), cell width, cells per axis (tuple of d_m ints);
     tuples, not arrays, so the pair loops keep them in registers.
-``Cells(grid, cell_of, start, count, order, hmax, reach)``
+``Cells(grid, cell_of, start, count, order, hmax, reach, spread)``
     the grid and the list: each particle's cell, each cell's first slot and count in
     ``order`` (particle indices in cell order), its largest smoothing length and the
-    largest smoothing length of any particle that can reach it (``cell_max_h``).
+    largest smoothing length of any particle that can reach it (``cell_max_h``; ``spread``
+    is that pass's working row).
 """
 from collections import namedtuple
 
@@ -26,7 +27,7 @@ from numba import njit
 from .geometry import cell_index, dilate_max, point
 
 CellGrid = namedtuple("CellGrid", "lo cw shape")
-Cells = namedtuple("Cells", "grid cell_of start count order hmax reach")
+Cells = namedtuple("Cells", "grid cell_of start count order hmax reach spread")
 
 
 def make_cells(lo, cw, shape, capacity):
@@ -37,7 +38,7 @@ def make_cells(lo, cw, shape, capacity):
     grid = CellGrid(lo, float(cw), shape)
     return Cells(grid, np.zeros(capacity, np.int64), np.zeros(ncell, np.int64),
                  np.zeros(ncell, np.int64), np.zeros(capacity, np.int64), np.zeros(ncell),
-                 np.zeros(ncell))
+                 np.zeros(ncell), np.zeros(ncell))
 
 
 def resize_cells(cells, capacity):
@@ -80,7 +81,7 @@ def cell_max_h(n, h, cells):
         c = cells.cell_of[i]
         if h[i] > hmax[c]:
             hmax[c] = h[i]
-    dilate_max(cells.grid, hmax, cells.reach)
+    dilate_max(cells.grid, hmax, cells.reach, cells.spread)
 
 
 @njit(cache=True, nogil=True)

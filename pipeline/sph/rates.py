@@ -12,8 +12,8 @@ from .neighbours import build_cells, cell_max_h, gather_sorted
 @njit(cache=True, nogil=True)
 def pair_pass(n, ng, p, sc, cells, g, rho_w, eta, viscosity, tol, max_iter, lattice_sum):
     """Density (Newton-Raphson, ``density``) then pressure and viscosity (``momentum``) of
-    particles ``0..n-1`` with ``ng`` wall ghosts after them. Returns (the largest number
-    of Newton iterations, the largest smoothing length)."""
+    particles ``0..n-1`` with ``ng`` wall ghosts after them. Returns the largest number
+    of Newton iterations."""
     n_all = n + ng
     build_cells(p.x, n_all, cells)
     gather_sorted(n_all, cells.order, p.x, sc.xs)
@@ -22,6 +22,6 @@ def pair_pass(n, ng, p, sc, cells, g, rho_w, eta, viscosity, tol, max_iter, latt
     sync_ghosts(n, ng, p, sc)
     cell_max_h(n_all, p.h, cells)
     pair_coefficients(n_all, p, sc, g, rho_w)
-    gather_pair_fields(n_all, cells.order, p, sc)
-    internal_acceleration(n, p, sc, cells, g, rho_w, eta, viscosity)
+    gather_pair_fields(n, n_all, cells.order, p, sc)
+    internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, viscosity)
     return it

@@ -26,7 +26,7 @@ INACTIVE = -1
 class Field:
     """One per-particle field: name, units (UDUNITS), long name, optional CF standard
     name, dtype, whether it is a vector (one component per dimension) and whether it is
-    one row per tracer."""
+    one row per tracer or one row per thread (a parallel pair loop's private accumulators)."""
 
     name: str
     units: str
@@ -35,6 +35,7 @@ class Field:
     dtype: type = np.float64
     vector: bool = False
     per_tracer: bool = False
+    per_thread: bool = False
     initial: float = 0.0
     attrs: dict = field(default_factory=dict, compare=False)
 
@@ -86,12 +87,26 @@ SCRATCH = (
     Field("ihs", "m-1", "1 / h in cell order"),
     Field("pcs", "m4 kg-1 s-2", "pressure factor in cell order"),
     Field("css", "m s-1", "wave speed in cell order"),
+    Field("fluid_s", "", "fluid particle (not a ghost, buffer or inactive), in cell order",
+          dtype=np.bool_),
+    Field("acc_t", "m s-2", "each block's share of the pair accelerations, in cell order",
+          vector=True, per_thread=True),
+    Field("drho_t", "kg m-2 s-1", "each block's share of the pair density rates, in cell order",
+          per_thread=True),
 )
 
 FIELDS = {f.name: f for f in STATE + SCRATCH}
 
 ParticleState = namedtuple("ParticleState", [f.name for f in STATE])
 Scratch = namedtuple("Scratch", [f.name for f in SCRATCH])
+
+
+def threads():
+    """Rows of a per-thread field: numba's thread pool size (``NUMBA_NUM_THREADS``), the
+    most threads a parallel loop can run on."""
+    import numba
+
+    return int(numba.config.NUMBA_NUM_THREADS)
 
 
 def _allocate(fields, capacity, ndim, ntracer):
@@ -102,6 +117,8 @@ def _allocate(fields, capacity, ndim, ntracer):
             shape = (capacity, ndim)
         if f.per_tracer:
             shape = (ntracer, capacity)
+        if f.per_thread:
+            shape = (threads(),) + shape
         out.append(np.full(shape, f.initial, f.dtype))
     return out
 
@@ -121,7 +138,7 @@ def resize(bundle, capacity, fields):
     new slots take each field's initial value)."""
     out = []
     for f, a in zip(fields, bundle):
-        ax = 1 if f.per_tracer else 0
+        ax = 1 if f.per_tracer or f.per_thread else 0
         shape = list(a.shape)
         old = shape[ax]
         shape[ax] = capacity
@@ -139,6 +156,8 @@ def take(bundle, fields, keep):
     """Move the particles ``keep`` (indices, ascending) to the front, in place."""
     k = keep.size
     for f, a in zip(fields, bundle):
+        if f.per_thread:
+            continue                     # private accumulators of one pass: nothing to keep
         if f.per_tracer:
             a[:, :k] = a[:, keep]
         else:
