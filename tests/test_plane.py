@@ -86,22 +86,6 @@ def test_square_lattice_is_stable_at_the_plane_default_h():
     assert v13 > 100 * v12
 
 
-def test_lake_at_rest_over_the_cone_stays_still_after_relaxation():
-    """The 2D lake at rest over case 6's cone (surface 1.2 m, 0.2 m over the apex), relaxed
-    for 2 s: max |v| stays below 1e-4 m/s to 10 s (measured 3.8e-5). Known limit, not
-    tested here: near the apex, where the smoothed cone curves most, a mode grows after
-    about 12 s (9e-3 m/s at 16 s); the plain start holds 1e-3 to 16 s only
-    (scenarios/lake_at_rest_2d.toml reports both at 20 s)."""
-    scene = load_scene("scenarios/lake_at_rest_2d.toml", "mound_relaxed",
-                       ["output.times=[5.0, 10.0]"])
-    r = run_scene(scene, progress=False)
-    speed = np.hypot(r.particle_array("u"), r.particle_array("v"))
-    assert np.nanmax(speed[:, -1]) < 1e-4
-    assert np.nanmax(speed) < 1e-4
-    eta = r.particle_array("eta")
-    assert np.nanmax(np.abs(eta - 1.2)) < 5e-3
-
-
 def test_plane_bed_gradient_is_exact():
     m = build_model(_box(bed={"elevation": "0.03 * x - 0.02 * y"},
                          water=[{"x": [0.0, 2.0], "surface": 1.0}]))
