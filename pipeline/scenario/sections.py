@@ -210,6 +210,10 @@ class Numerics(_Model):
     dt_initial: Optional[Positive] = None
     h_factor: Positive = 1.3
     h_max_factor: Annotated[float, Strict(), Field(ge=1, allow_inf_nan=False)] = 25.0
+    #: the smoothing length is held at or above h_min_factor h0: a particle of a thin film
+    #: overrun by deep water (h = h0 rho0 / rho in 1D) would shrink its support below its
+    #: neighbours' spacing and the time step with it (MODEL.md section 8, the mirror of the cap)
+    h_min_factor: Annotated[float, Strict(), Field(gt=0, le=1, allow_inf_nan=False)] = 0.2
     newton_tol: Positive = 1e-6
     artificial_viscosity: Annotated[bool, Strict()] = True
     max_steps: Annotated[int, Strict(), Field(gt=0)] = 10_000_000

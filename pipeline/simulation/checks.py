@@ -3,7 +3,7 @@ import math
 
 from numba import njit
 
-from ..sph.geometry import finite
+from ..sph.geometry import finite, speed
 
 
 @njit(cache=True, nogil=True)
@@ -29,6 +29,27 @@ def first_bad_concentration(n, kind, c):
         if kind[i] >= 0 and not math.isfinite(c[i]):
             return i
     return -1
+
+
+@njit(cache=True, nogil=True)
+def first_too_fast(n, kind, v, rho, g, rho_w, scale, factor):
+    """The first fluid particle faster than ``factor`` times the fastest wave of the scene:
+    ``scale`` (of the initial state, ``speed_scale``) or |v| + 2 sqrt(g d) of any buffer
+    particle of an open section now, whichever is larger. Returns (index, |v|, the wave
+    speed), index -1 when none is."""
+    s = scale
+    for i in range(n):
+        if kind[i] > 0:
+            c = speed(v, i) + 2.0 * math.sqrt(g * max(rho[i], 0.0) / rho_w)
+            if c > s:
+                s = c
+    limit = factor * s
+    for i in range(n):
+        if kind[i] == 0:
+            u = speed(v, i)
+            if u > limit:
+                return i, u, s
+    return -1, 0.0, s
 
 
 CAUSES = {1: "non-finite position or velocity", 2: "non-finite density (depth)",

@@ -29,7 +29,10 @@ class Diagnostics:
         d.setdefault("water_volume", []).append(m.water_volume())
         d.setdefault("c_min", []).append([float(p.conc[k, :n][f].min()) for k in range(len(m.tracer_names))])
         d.setdefault("c_max", []).append([float(p.conc[k, :n][f].max()) for k in range(len(m.tracer_names))])
-        d.setdefault("h_capped", []).append(int(p.capped[:n][f].sum()))
+        held = p.capped[:n][f]
+        low = p.h[:n][f] < p.h0[:n][f]
+        d.setdefault("h_capped", []).append(int((held & ~low).sum()))
+        d.setdefault("h_floored", []).append(int((held & low).sum()))
         if getattr(sim, "splitting", None) is not None:       # parents split so far
             d.setdefault("split_by_output", []).append(int(sim.splitting.count))
         d.setdefault("n_fluid", []).append(int(f.sum()))

@@ -10,6 +10,7 @@ evaluates ("model only what a scene requires"):
 ``Model.terms`` lists what was chosen; every output file records it. The kernels are
 called through this module's globals (``bed_at_particles`` etc.), one call per term.
 """
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -78,6 +79,7 @@ class Model:
     warnings: list = field(default_factory=list)     # about the initial state, for run.json
     newton_iterations: int = 0
     wall_reflections: int = 0
+    speed_scale: float = 0.0      # the fastest wave the initial state can make (speed_scale)
 
     # ---- derived quantities -------------------------------------------------
     @property
@@ -138,6 +140,7 @@ class Model:
         p.h0[i] = self.scene.numerics.h_factor * self.dx0
         p.h[i] = p.h0[i]
         p.h_cap[i] = self.scene.numerics.h_max_factor * p.h0[i]
+        p.h_floor[i] = self.scene.numerics.h_min_factor * p.h0[i]
         p.reach[i] = 2.0 * p.h_cap[i]
         p.beta[i] = 1.0
         p.conc[:, i] = conc
@@ -315,6 +318,7 @@ def build_model(scene):
     p.h0[:n] = h0
     p.h[:n] = h0
     p.h_cap[:n] = num.h_max_factor * h0
+    p.h_floor[:n] = num.h_min_factor * h0
     p.reach[:n] = 2.0 * p.h_cap[:n]
     for k, name in enumerate(names):
         p.conc[k, :n] = initial_tracer(scene, name, xl[wet], None if yl is None else yl[wet])
@@ -376,4 +380,27 @@ def build_model(scene):
         (bed_at_particles if dim == 1 else bed_at_particles_plane)(p.n, p.state, bottom)
         if n_const is not None:
             p.nman[:] = n_const
+    model.speed_scale = speed_scale(model)
     return model
+
+
+def speed_scale(model):
+    """An upper estimate of any speed the scene's water can reach (m/s): the largest
+    initial |v| plus 2 sqrt(g (eta_max - b_min)), with eta_max the highest initial surface
+    and b_min the lowest bed (on a flat bed Ritter's front speed 2 sqrt(g h0), the largest
+    of the Riemann invariants; a fall adds to the depth). Open sections add their buffers'
+    states as they come (``checks.first_too_fast``)."""
+    p = model.p
+    n = p.n
+    f = model.fluid()
+    if not f.any():
+        return 0.0
+    d = np.maximum(p.rho[:n][f] / model.rho_w, 0.0)
+    speed = np.abs(p.v[:n][f]) if p.v.ndim == 1 else np.hypot(p.v[:n][f, 0], p.v[:n][f, 1])
+    b = p.b[:n][f]
+    b_min = float(b.min())
+    bottom = getattr(model.bottom, "b", None)
+    if bottom is not None and np.size(bottom):
+        b_min = min(b_min, float(np.min(bottom)))
+    fall = max(float((d + b).max()) - b_min, 0.0)
+    return float(speed.max() + 2.0 * math.sqrt(model.g * fall))

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..sph.momentum import BLOCK_STRIDE
 from ..sph.state import FLUID
-from .checks import CAUSES, first_bad_concentration, first_bad_particle
+from .checks import CAUSES, first_bad_concentration, first_bad_particle, first_too_fast
 from .diagnostics import Diagnostics
 from .errors import SimulationError
 from .model import build_model
@@ -24,6 +24,11 @@ from .schedules import SpecifiedTimes
 from .splitting import scene_splitting
 
 SERIAL_BELOW = 4000  # particles; below this a run uses one numba thread
+#: a fluid particle faster than this many times the fastest wave of the scene
+#: (``model.speed_scale``, open sections' buffers) stops the run: no exact solution of the
+#: shallow water equations comes near it (a 1e-4 m film overrun by a 1 m dam break without
+#: the smoothing-length floor: particles at 1,100 m/s where the bound is 6.3 m/s)
+SPEED_GUARD = 10.0
 #: particle loops hand out chunks of this many iterations to the threads as they free up
 #: (numba's default splits the range in equal blocks): split daughters are appended at the
 #: end and carry several times the neighbours, so equal blocks leave one thread with most
@@ -167,6 +172,18 @@ class Simulation:
             if j >= 0:
                 raise SimulationError(f"non-finite concentration {name}", self.step, self.time,
                                       int(p.ids[j]), self)
+        i, u, s = first_too_fast(p.n, p.kind, p.v, p.rho, m.g, m.rho_w, m.speed_scale,
+                                 SPEED_GUARD)
+        if i >= 0:
+            x = p.x[i] if p.x.ndim == 1 else tuple(p.x[i])
+            raise SimulationError(
+                f"speed {u:.4g} m/s at x = {np.round(x, 4)} m, more than {SPEED_GUARD:g} times "
+                f"the fastest wave the scene can make ({s:.3g} m/s: the largest initial |u| "
+                "plus 2 sqrt(g (highest surface - lowest bed)), or an inflow's |u| + "
+                "2 sqrt(g d)); probable cause: thin water overrun by deep water or a nearly "
+                "dry bed. "
+                "Raise numerics.h_min_factor, lower numerics.cfl, or coarsen numerics.dx",
+                self.step, self.time, int(p.ids[i]), self)
 
     def advance(self, dt):
         """One kick-drift-kick step of length ``dt``."""

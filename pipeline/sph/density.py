@@ -12,7 +12,9 @@ is 1 on a uniform lattice. Both sums are divided by ``lattice_sum`` (S of
 ``kernels.lattice_sum``: 1.00347 for h = 1.3 dx), so the depth of uniform water on the initial
 lattice is exact instead of 0.35 % high (going past the paper: it removed the 0.34 % error of
 the Stoker middle depth). Where h would exceed ``h_cap_i`` (a drying front, MODEL.md
-section 8) h is held at the cap, rho is the plain sum at that h and beta = 1 (h no
+section 8), or fall below ``h_floor_i`` (a thin film overrun by deep water: in 1D
+h = h0 rho0 / rho would shrink 1000-fold under a bore over a 1 mm film, and the time step
+with it), h is held at that bound, rho is the plain sum at that h and beta = 1 (h no
 longer depends on rho, so the grad-h correction vanishes).
 """
 from numba import njit, prange
@@ -70,6 +72,7 @@ def summation_density(n, p, sc, cells, tol, max_iter, lattice_sum):
     h0_ = p.h0
     rho0_ = p.rho0
     h_cap_ = p.h_cap
+    h_floor_ = p.h_floor
     xs = sc.xs
     ms = sc.ms
     start = cells.start
@@ -94,6 +97,7 @@ def summation_density(n, p, sc, cells, tol, max_iter, lattice_sum):
         h0 = h0_[i]
         rho0 = rho0_[i]
         h_cap = h_cap_[i]
+        h_floor = h_floor_[i]
         it_used = 0
         hi = smoothing_length(x, h0, rho0, r_i)
         cap = False
@@ -101,9 +105,11 @@ def summation_density(n, p, sc, cells, tol, max_iter, lattice_sum):
         for it in range(max_iter):
             it_used = it + 1
             hi = smoothing_length(x, h0, rho0, r_i)
-            cap = hi > h_cap
-            if cap:
+            cap = hi > h_cap or hi < h_floor          # held at its cap or its floor
+            if hi > h_cap:
                 hi = h_cap
+            elif hi < h_floor:
+                hi = h_floor
             s, sr = _sums(xs, ms, grid, start, count, pi, hi)
             a = kernel_norm(x, hi) / lattice_sum     # W = a w(q), dW/dr = a / h dw(q)
             s *= a
@@ -134,10 +140,10 @@ def summation_density(n, p, sc, cells, tol, max_iter, lattice_sum):
                 break
         rho[i] = r_i
         if cap:
-            h[i] = h_cap
+            h[i] = hi
         else:
             hh = smoothing_length(x, h0, rho0, r_i)
-            h[i] = hh if hh < h_cap else h_cap
+            h[i] = min(max(hh, h_floor), h_cap)
         beta[i] = b_i
         capped[i] = cap
         worst = max(worst, it_used)

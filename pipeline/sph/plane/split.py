@@ -68,6 +68,7 @@ def split_particles(n, p, parents, count, next_id, box, walls):
     h0 = p.h0
     rho0 = p.rho0
     h_cap = p.h_cap
+    h_floor = p.h_floor
     reach = p.reach
     b = p.b
     grad_b = p.grad_b
@@ -96,6 +97,7 @@ def split_particles(n, p, parents, count, next_id, box, walls):
             h0[j] = hd
             beta[j] = 1.0
             h_cap[j] = h_cap[i]
+            h_floor[j] = h_floor[i] / h0[i] * hd      # the same fraction of the new h0
             reach[j] = reach[i]
             b[j] = b[i]
             grad_b[j, 0] = grad_b[i, 0]
@@ -107,5 +109,6 @@ def split_particles(n, p, parents, count, next_id, box, walls):
         m[i] = LAMBDA_C * mi
         rho0[i] = rho[i]
         h[i] = hd
+        h_floor[i] = h_floor[i] / h0[i] * hd
         h0[i] = hd
     return j

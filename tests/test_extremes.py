@@ -1,0 +1,78 @@
+"""Nearly dry beds (issue 9, item 1): a thin film overrun by a dam break neither explodes nor
+stalls the time step, and a run whose particles leave every wave speed of the scene behind
+stops and says so.
+
+Exact answer: Stoker's wet-bed dam break (h_r / h_l small tends to Ritter), whose speeds are
+all below 2 sqrt(g h_l). Before the smoothing-length floor (``numerics.h_min_factor``), the
+film particles under the bore shrank their h 1000-fold (h = h0 rho0 / rho on a line): a 1 m
+column over a 1e-4 m film (dx = 0.1 m, to 2 s) took 843,334 steps with 238 particles above
+10 m/s (up to 1,121 m/s) and was reported "completed".
+"""
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.exact import stoker
+from pipeline.runner import run_scene
+from pipeline.scenario import Scene
+from pipeline.simulation import SimulationError
+
+G = 9.81
+
+
+def _film(film=1e-4, h_left=1.0, dx=0.1, t=2.0, **numerics):
+    return Scene.model_validate({
+        "name": "film", "domain": {"x": [0.0, 50.0], "left": "wall", "right": "wall"},
+        "water": [{"x": [0.0, 25.0], "depth": h_left}, {"x": [25.0, 50.0], "depth": film}],
+        "numerics": {"dx": dx, **numerics},
+        "output": {"times": [t], "grid_dx": dx}})
+
+
+def test_thin_film_under_a_dam_break_stays_bounded_and_near_stoker():
+    """1 m over a 1e-4 m film at dx = 0.1 m to 2 s: every speed within 5 % of Stoker's bound
+    2 sqrt(g h_l) (measured 6.42 against 6.26 m/s: the front particle), fewer than 5,000
+    steps (measured 1,906; a dry bed takes 201), depth within 3 % rel. L1 of Stoker over the
+    wetted region (measured 1.3 %), every particle's h at or above its floor."""
+    scene = _film()
+    r = run_scene(scene, progress=False)
+    assert r.status == "completed"
+    u = r.particle_array("u")[:, -1]
+    assert np.nanmax(np.abs(u)) < 1.05 * 2.0 * math.sqrt(G * 1.0)
+    assert r.diagnostics["steps"] < 5000
+    x = r.grid_x
+    h = np.nan_to_num(r.grid_array("h")[-1])
+    he = stoker(x, 2.0, h_left=1.0, h_right=1e-4, x0=25.0, g=G)[0]
+    wet = he > 1e-4 * 1.01
+    assert np.abs(h - he)[wet].sum() / he[wet].sum() < 0.03
+    assert max(r.diagnostics["h_floored"]) > 0       # the floor acted, and the run says so
+    sml = r.particle_array("sml")[:, -1]
+    assert np.nanmin(sml) >= 0.2 * 1.3 * 0.1 * (1 - 1e-9)
+
+
+def test_a_particle_far_faster_than_any_wave_stops_the_run():
+    """The same scene without the floor (h_min_factor 1e-6): the film particles under the
+    bore shoot off (62.9 m/s at step 2,430, the scene's fastest wave 6.26 m/s); the run
+    stops with step, time, particle, position, speed and what to change."""
+    with pytest.raises(SimulationError) as err:
+        run_scene(_film(h_min_factor=1e-6), progress=False)
+    msg = str(err.value)
+    assert "more than 10 times the fastest wave" in msg and "h_min_factor" in msg
+    assert err.value.partial is not None and err.value.partial.status == "failed"
+
+
+def test_stoker_over_a_millimetre_film_does_not_stall_the_time_step():
+    """Stoker 1 m / 1e-3 m at dx = 2 m in 2 km to 20 s: fewer than 2,000 steps (measured
+    815; 10,230 without the floor), depth within 4.5 % rel. L1 of Stoker (measured 3.7 %;
+    3.9 % without the floor), speeds below 2 sqrt(g h_l)."""
+    scene = Scene.model_validate({
+        "name": "stoker_film", "domain": {"x": [0.0, 2000.0], "left": "wall", "right": "wall"},
+        "water": [{"x": [0.0, 1000.0], "depth": 1.0}, {"x": [1000.0, 2000.0], "depth": 1e-3}],
+        "numerics": {"dx": 2.0}, "output": {"times": [20.0], "grid_dx": 2.0}})
+    r = run_scene(scene, progress=False)
+    assert r.diagnostics["steps"] < 2000
+    x = r.grid_x
+    h = np.nan_to_num(r.grid_array("h")[-1])
+    he = stoker(x, 20.0, h_left=1.0, h_right=1e-3, x0=1000.0, g=G)[0]
+    assert np.abs(h - he).sum() / he.sum() < 0.045
+    assert np.nanmax(np.abs(r.particle_array("u")[:, -1])) < 2.0 * math.sqrt(G * 1.0)
