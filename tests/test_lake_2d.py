@@ -17,6 +17,7 @@ from pipeline.scenario import Scene, load_scene
 from pipeline.simulation import Simulation
 
 SURFACE = 1.2
+RHO_W = 1000.0
 
 
 def _cone_bed(c):
@@ -148,3 +149,41 @@ def test_scene_relaxed_stays_still_to_20_s():
     assert np.nanmax(np.abs(eta[:, -1] - eta[:, 0])) < 1e-4
     x, y, sml = (r.particle_array(k)[:, -1] for k in ("x", "y", "sml"))
     assert _flat_within(eta[:, -1], x, y, sml, _cone_bed((12.0, 2.5)))
+
+
+def test_plain_start_has_h0_over_the_level_lake_and_the_declared_rho0_at_fronts():
+    """``initial.interior_reference_density``: over still water with a level surface and a
+    full kernel support, rho0 is the lattice sum at h0, so the first solve returns h = h0
+    (to 1e-6); at a dam (a step in the surface) and next to walls rho0 stays rho_w d0."""
+    from pipeline.simulation.model import build_model
+
+    m = build_model(_cone(relax=0.0))
+    m.update()
+    p = m.p
+    n = p.n
+    sel = p.rho0[:n] != RHO_W * (SURFACE - np.maximum(
+        1.0 - np.hypot(p.x[:n, 0] - 1.5, p.x[:n, 1] - 1.5), 0.0))
+    assert m.rho0_from_lattice > 0.7 * n          # 676 of 900: all but two rows along the walls
+    np.testing.assert_allclose(p.h[:n][sel] / p.h0[:n][sel], 1.0, atol=1e-6)
+    dam = build_model(Scene.model_validate({
+        "name": "dam", "domain": {"x": [0.0, 3.0], "y": [0.0, 1.0]},
+        "water": [{"x": [0.0, 1.5], "depth": 1.0}, {"x": [1.5, 3.0], "depth": 0.5}],
+        "numerics": {"dx": 0.1}, "output": {"times": [0.1]}}))
+    q = dam.p
+    keep = q.rho0[:q.n] == RHO_W * np.where(q.x[:q.n, 0] < 1.5, 1.0, 0.5)
+    near_dam = np.abs(q.x[:q.n, 0] - 1.5) < 2.0 * 1.2 * 0.1
+    assert keep[near_dam].all()
+    # a level lake on a flat bed: the lattice sum is rho_w d0 itself (to round-off)
+    np.testing.assert_allclose(q.rho0[:q.n], RHO_W * np.where(q.x[:q.n, 0] < 1.5, 1.0, 0.5),
+                               rtol=1e-12)
+
+
+def test_plain_start_over_the_cone_stays_below_1e_3_to_20_s():
+    """The scene's plain start (no relaxation), dx = 0.1 m: max |v| below 1e-3 m/s at 5,
+    10, 15 and 20 s (issue 8; measured 7.2e-4, 5.5e-4, 2.5e-4, 1.8e-4; 4.1e-3 at 20 s when
+    the apex particles started at h = 1.13 dx)."""
+    scene = load_scene("scenarios/lake_at_rest_2d.toml", "mound",
+                       ["output.times=[5.0, 10.0, 15.0, 20.0]"])
+    r = run_scene(scene, progress=False)
+    speed = np.hypot(r.particle_array("u"), r.particle_array("v"))
+    assert np.nanmax(speed) < 1e-3

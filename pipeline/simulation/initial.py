@@ -15,7 +15,7 @@ from ..scenario.series import SeriesX
 if TYPE_CHECKING:  # pragma: no cover
     from ..scenario.model import Scene
 
-__all__ = ["bed_elevation", "manning_n", "initial_water", "initial_tracer"]
+__all__ = ["bed_elevation", "manning_n", "initial_water", "initial_tracer", "interior_reference_density"]
 
 
 def _at(spec, x, y):
@@ -114,3 +114,54 @@ def tracer_mass_lost(scene: "Scene", name: str, x: Any, y: Any, depth: Any, dx: 
     declared = float((np.mean(sub, axis=0) * d).sum())
     carried = float((initial_tracer(scene, name, xa, ya) * d).sum())
     return (declared - carried) / declared if declared > 0.0 else 0.0
+
+
+def interior_reference_density(model, d0, b0, tol=1e-9):
+    """Where the water is still a lake at rest on the lattice (the kernel support at h0 full
+    of lattice particles and the declared surface d0 + b level over it), set each particle's
+    reference density rho0 to its summation density at h = h0, so that it starts at h = h0
+    exactly. Elsewhere (fronts, steps in the surface, next to walls or open sections) rho0
+    stays rho_w d0, the standard h = h_factor (m / rho)^(1 / d_m).
+
+    Why: with rho0 = rho_w d0, h = h0 (rho0 / rho)^(1/d_m) is below h0 wherever the
+    kernel-smoothed depth exceeds d0, at a depth minimum: 1.13 dx over the apex of case 6's
+    cone, where the square lattice has a static mode (still water at h = 1.16 dx: force
+    Jacobian eigenvalue +15 s^-2; at 1.2 dx none), which grew to 4.1e-3 m/s at 20 s. Not
+    everywhere: a particle next to a front or a step keeps its initial summation error in
+    rho0 and carries it into new surroundings (a helper measured Stoker's L-inf depth error
+    +50 % that way). ``d0``, ``b0``: declared depth and bed at the lattice particles
+    ``0..d0.size-1``. Returns how many particles changed."""
+    from scipy.spatial import cKDTree
+
+    p = model.p
+    n0 = d0.size
+    x = p.x[:n0].reshape(n0, -1)
+    h0 = p.h0[:n0].copy()
+    radius = 2.0 * float(h0.max()) * (1.0 - 1e-9)
+    tree = cKDTree(x)
+    counts = np.asarray(tree.query_ball_point(x, radius, return_length=True))
+    k = np.arange(-int(radius / model.dx0) - 1, int(radius / model.dx0) + 2) * model.dx0
+    lattice = np.abs(k) if x.shape[1] == 1 else np.hypot(*np.meshgrid(k, k))
+    full = int(np.count_nonzero(lattice < radius))
+    eta = d0 + b0
+    pairs = tree.query_pairs(radius, output_type="ndarray")
+    uneven = np.zeros(n0, bool)
+    if pairs.size:
+        step = np.abs(eta[pairs[:, 0]] - eta[pairs[:, 1]]) > tol * max(1.0, float(np.abs(eta).max()))
+        uneven[pairs[step, 0]] = True
+        uneven[pairs[step, 1]] = True
+    sel = (counts == full) & ~uneven
+    if not sel.any():
+        return 0
+    # the plain summation at h = h0: h held at a cap of h0 (rho0 -> infinity asks for more)
+    cap, rho0, rho = p.h_cap[:n0].copy(), p.rho0[:n0].copy(), p.rho[:n0].copy()
+    p.h_cap[:n0] = h0
+    p.rho0[:n0] = 1e30
+    model.update()
+    s0 = p.rho[:n0].copy()
+    p.h_cap[:n0] = cap
+    p.rho0[:n0] = np.where(sel, s0, rho0)
+    p.rho[:n0] = np.where(sel, s0, rho)
+    p.h[:n0] = h0
+    p.capped[:n0] = False
+    return int(sel.sum())

@@ -26,7 +26,8 @@ from ..sph.neighbours import make_cells, resize_cells
 from ..sph.rates import pair_pass
 from ..sph.state import FLUID, INACTIVE
 from .diffusion import Diffusion
-from .initial import initial_tracer, initial_water, tracer_mass_lost
+from .initial import bed_elevation, initial_tracer, initial_water, interior_reference_density
+from .initial import tracer_mass_lost
 from .particles import Particles
 from .walls import fluid_mask, scene_walls
 
@@ -80,6 +81,7 @@ class Model:
     newton_iterations: int = 0
     wall_reflections: int = 0
     speed_scale: float = 0.0      # the fastest wave the initial state can make (speed_scale)
+    rho0_from_lattice: int = 0    # particles whose rho0 is their lattice sum at h0 (initial.py)
 
     # ---- derived quantities -------------------------------------------------
     @property
@@ -380,6 +382,8 @@ def build_model(scene):
         (bed_at_particles if dim == 1 else bed_at_particles_plane)(p.n, p.state, bottom)
         if n_const is not None:
             p.nman[:] = n_const
+    b0 = bed_elevation(scene, xl[wet], None if yl is None else yl[wet])
+    model.rho0_from_lattice = interior_reference_density(model, d0, np.broadcast_to(b0, d0.shape))
     model.speed_scale = speed_scale(model)
     return model
 
