@@ -76,3 +76,24 @@ def test_stoker_over_a_millimetre_film_does_not_stall_the_time_step():
     he = stoker(x, 20.0, h_left=1.0, h_right=1e-3, x0=1000.0, g=G)[0]
     assert np.abs(h - he).sum() / he.sum() < 0.045
     assert np.nanmax(np.abs(r.particle_array("u")[:, -1])) < 2.0 * math.sqrt(G * 1.0)
+
+
+@pytest.mark.parametrize("du,warned", [(1.0, False), (1e2, False), (1e5, True), (1e8, True)])
+def test_explicit_diffusion_warns_when_its_step_is_absurdly_small(du, warned):
+    """Still water 1 m deep, dx = 1 m (h = 1.3 m, CFL step 0.25 h / sqrt(g) = 0.10 s): the
+    explicit step 0.125 h^2 / Du is 0.21 s at Du = 1, 2.1e-3 s at 1e2 (48 times shorter: no
+    warning), 2.1e-6 s at 1e5: the run says so at the start and names the setting."""
+    from pipeline.simulation.model import build_model
+
+    scene = Scene.model_validate({
+        "name": "stiff", "domain": {"x": [0.0, 50.0], "left": "wall", "right": "wall"},
+        "water": [{"x": [0.0, 50.0], "depth": 1.0}],
+        "tracer": {"C": {"Du": du, "initial": [{"x": [0.0, 25.0], "value": 1.0}]}},
+        "numerics": {"dx": 1.0}, "output": {"times": [1.0]}})
+    notes = [w for w in build_model(scene).warnings if w.startswith("explicit diffusion")]
+    assert bool(notes) == warned
+    if warned:
+        assert 'numerics.diffusion = "implicit"' in notes[0]
+        implicit = scene.model_copy(update={"numerics": scene.numerics.model_copy(
+            update={"diffusion": "implicit"})})
+        assert not [w for w in build_model(implicit).warnings if "explicit" in w]

@@ -358,3 +358,33 @@ def operator_matrix(model, k):
         dif._rate(model, k, unit, out)
         L[:, j] = out[:n]
     return L
+
+
+#: the explicit scheme's step limit this many times below the CFL step draws a warning
+EXPLICIT_STIFF = 100.0
+
+
+def explicit_step_note(model, cfl):
+    """A warning (or None) when the explicit diffusion step 0.125 h0^2 / Du of the initial
+    state is more than ``EXPLICIT_STIFF`` times shorter than its CFL step (paper eq. 34):
+    the run would take that many times more steps than its flow needs."""
+    if model.diffusion.scheme != "explicit" or not np.any(model.tracer_du > 0.0):
+        return None
+    p = model.p
+    n = p.n
+    f = model.fluid()
+    if not f.any():
+        return None
+    h = p.h[:n][f]
+    c = np.sqrt(model.g * np.maximum(p.rho[:n][f], 0.0) / model.rho_w)
+    u = np.abs(p.v[:n][f]) if p.v.ndim == 1 else np.hypot(p.v[:n][f, 0], p.v[:n][f, 1])
+    dt_cfl = float(np.min(cfl * h / (c + u + 1e-300)))
+    du = float(np.max(model.tracer_du))
+    dt_du = float(0.125 * np.min(h) ** 2 / du)
+    ratio = dt_cfl / dt_du
+    if ratio <= EXPLICIT_STIFF:
+        return None
+    return (f"explicit diffusion: Du = {du:g} m2/s limits the step to 0.125 h^2 / Du = "
+            f"{dt_du:.3g} s, {ratio:,.0f} times shorter than the flow's CFL step {dt_cfl:.3g} s "
+            "(the run takes about that many times more steps): set numerics.diffusion = "
+            "\"implicit\" (or \"rkl2\", \"chebyshev\")")

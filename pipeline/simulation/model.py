@@ -25,7 +25,7 @@ from ..sph.plane.bottom import bed_plane
 from ..sph.neighbours import make_cells, resize_cells
 from ..sph.rates import pair_pass
 from ..sph.state import FLUID, INACTIVE
-from .diffusion import Diffusion
+from .diffusion import Diffusion, explicit_step_note
 from .initial import bed_elevation, initial_tracer, initial_water, interior_reference_density
 from .initial import tracer_mass_lost
 from .particles import Particles
@@ -385,6 +385,9 @@ def build_model(scene):
     b0 = bed_elevation(scene, xl[wet], None if yl is None else yl[wet])
     model.rho0_from_lattice = interior_reference_density(model, d0, np.broadcast_to(b0, d0.shape))
     model.speed_scale = speed_scale(model)
+    note = explicit_step_note(model, float(num.cfl))
+    if note:
+        model.warnings.append(note)
     return model
 
 
