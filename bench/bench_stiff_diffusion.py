@@ -30,7 +30,13 @@ Measured (2 cores shared with other jobs, load 7-10; one numba thread):
   8.8 s and 27.1 s: 3.1); after the CG's vector updates were made serial, 8.5 s and
   23.5 s (2.8x). With 2 numba threads (the default there: 4,022 particles) every parallel
   region waits for a busy core: 1.7x and 5.2x in two pairs. With Jacobi alone
-  (``Diffusion.coarse = 0``) CG needs 180 iterations a step and the ratio is about 5;
+  (``Diffusion.coarse = 0``) CG needs 180 iterations a step and the ratio is about 5.
+  After the pair forces were computed once per pair (the flow 1.5x faster, the solve not),
+  idle machine, 2026-12-15: Du = 0 3.4 s (5.0 ms/step), Du = 1e5 implicit 10.2 s
+  (15.0 ms/step, 43.1 CG iterations a step): 2.99x, at the issue's 3x. Per step
+  (cProfile): CG 7.1 ms, the pair list of the operator 2.1 ms, the coarse level 1.4 ms,
+  the flow's pair pass 2.9 ms, the bed 1.3 ms. A first guess from the last step's change
+  left CG at 42.7 iterations a step (not kept);
 - pool and plane: "implicit" equals the dense backward-Euler solve (to 1e-12 + eps beta),
   and differs from exp(t L) C0 by backward Euler's first-order error, 0.064 (1e2), 0.117
   (1e4), 0.029 (1e5), 3.1e-4 (1e7) on the line, in 31-49 iterations (Chebyshev: 24-6,509
