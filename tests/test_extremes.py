@@ -97,3 +97,30 @@ def test_explicit_diffusion_warns_when_its_step_is_absurdly_small(du, warned):
         implicit = scene.model_copy(update={"numerics": scene.numerics.model_copy(
             update={"diffusion": "implicit"})})
         assert not [w for w in build_model(implicit).warnings if "explicit" in w]
+
+
+def test_thin_film_under_a_2d_dam_break():
+    """The 2D box dam break (0.7 m column, dx = 0.05 m) over a 1e-4 m film instead of a dry
+    bed, to 0.5 s: it completes in fewer than 2,000 steps (measured 876; the dry bed 83),
+    every speed within 25 % of Stoker's bound 2 sqrt(g h_l) (measured 6.06 against 5.24 m/s
+    at 0.25 s, at the front: the floored film particles under the bore), the centre-line
+    depth within 3 % rel. L1 of Stoker (measured 1.3 % at 0.25 s, 1.9 % at 0.5 s; the dry
+    bed's against Ritter 1.35 / 1.61 %), and the floor acted."""
+    scene = Scene.model_validate({
+        "name": "film2d", "domain": {"x": [0.0, 6.0], "y": [0.0, 1.0]},
+        "water": [{"x": [0.0, 2.0], "depth": 0.7}, {"x": [2.0, 6.0], "depth": 1e-4}],
+        "numerics": {"dx": 0.05}, "output": {"times": [0.25, 0.5], "grid_dx": 0.05}})
+    r = run_scene(scene, progress=False)
+    assert r.status == "completed" and r.diagnostics["steps"] < 2000
+    speed = np.hypot(r.particle_array("u"), r.particle_array("v"))
+    assert np.nanmax(speed) < 1.25 * 2.0 * math.sqrt(G * 0.7)
+    assert max(r.diagnostics["h_floored"]) > 0
+    x = r.grid_x
+    iy = int(np.argmin(np.abs(r.grid_y - 0.5)))
+    for k, t in enumerate(r.times):
+        if t == 0.0:
+            continue
+        h = np.nan_to_num(r.grid_array("h")[k][iy])
+        he = stoker(x, t, h_left=0.7, h_right=1e-4, x0=2.0, g=G)[0]
+        wet = he > 2e-4
+        assert np.abs(h - he)[wet].sum() / he[wet].sum() < 0.03, t
