@@ -77,6 +77,7 @@ def _solve(p, sc, cells, n, d, parts=None):
     thread of numba's pool)."""
     if parts is not None:
         sc = sc._replace(acc_t=np.zeros((parts,) + sc.acc.shape), drho_t=np.zeros((parts, n)))
+        cells = cells._replace(blocks=np.zeros(parts + 1, np.int64))
     s = lattice_sum(1.3, d)
     build_cells(p.x, n, cells)
     gather_sorted(n, cells.order, p.x, sc.xs)

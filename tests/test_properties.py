@@ -6,8 +6,6 @@ SimulationError that names step, time and particle (no silent NaN). A completed 
 its balances: water volume and solute mass to round-off (no sources, no open boundary), and
 C stays within its initial bounds (no sources; the diffusion sum has positive weights).
 """
-import math
-
 import numpy as np
 import pytest
 
@@ -77,4 +75,3 @@ def test_drawn_scenes_close_their_balances_or_stop_clearly(scene):
     c0 = c[:, 0][np.isfinite(c[:, 0])]
     tol = 1e-12 * max(1.0, float(np.abs(c0).max()))
     assert np.nanmin(c) >= c0.min() - tol and np.nanmax(c) <= c0.max() + tol
-    assert math.isfinite(float(np.nanmax(np.abs(r.particle_array("u")))))

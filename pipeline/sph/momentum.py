@@ -13,7 +13,6 @@ Wbar_ij is the mean of the kernels at h_i and h_j. Bed slope and friction are se
 """
 import math
 
-import numpy as np
 from numba import njit, prange
 
 from .geometry import add_to_part, axpy, dim, distance, dot, gradient_norm, point, row_cells
@@ -63,18 +62,24 @@ def gather_pair_fields(n, n_all, order, p, sc):
 BLOCK_STRIDE = 256
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _work(dm, m, rho, inv_h):
+    """Estimated neighbour count of a slot, (2 h)^d_m rho / m up to a constant (0 for an
+    inactive one): a split daughter has several times a lattice particle's."""
+    if m <= 0.0:
+        return 0.0
+    hd = 1.0 / inv_h
+    return (hd * hd if dm == 2 else hd) * rho / m
+
+
 @njit(cache=True, nogil=True)
 def pair_blocks(n_all, nb, x, ms, rhos, ihs, bounds):
     """Cut slots ``0..n_all-1`` (cell order) into ``nb`` consecutive blocks of about equal
-    work: ``bounds[b]..bounds[b+1]``. The work of a slot is its estimated neighbour count,
-    (2 h)^d_m rho / m up to a constant (a split daughter has several times a lattice
-    particle's)."""
+    work (``_work``): ``bounds[b]..bounds[b+1]``."""
     dm = dim(x)
     total = 0.0
     for ii in range(n_all):
-        if ms[ii] > 0.0:
-            hd = 1.0 / ihs[ii]
-            total += (hd * hd if dm == 2 else hd) * rhos[ii] / ms[ii]
+        total += _work(dm, ms[ii], rhos[ii], ihs[ii])
     bounds[0] = 0
     b = 1
     acc = 0.0
@@ -82,9 +87,7 @@ def pair_blocks(n_all, nb, x, ms, rhos, ihs, bounds):
         while b < nb and acc >= total * b / nb:
             bounds[b] = ii
             b += 1
-        if ms[ii] > 0.0:
-            hd = 1.0 / ihs[ii]
-            acc += (hd * hd if dm == 2 else hd) * rhos[ii] / ms[ii]
+        acc += _work(dm, ms[ii], rhos[ii], ihs[ii])
     while b <= nb:
         bounds[b] = n_all
         b += 1
@@ -130,8 +133,8 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, viscosity):
     lo = cells.grid.lo
     cw = cells.grid.cw
     shape = cells.grid.shape
-    nb = acc_t.shape[0]
-    bounds = np.empty(nb + 1, np.int64)
+    bounds = cells.blocks
+    nb = min(acc_t.shape[0], bounds.shape[0] - 1)
     pair_blocks(n_all, nb, x, ms, rhos, ihs, bounds)
     for it in prange(nb * BLOCK_STRIDE):
         if it % BLOCK_STRIDE != 0:
