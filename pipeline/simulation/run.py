@@ -14,11 +14,12 @@ import numba
 import numpy as np
 
 from ..sph.momentum import BLOCK_STRIDE
-from ..sph.state import FLUID
 from .checks import CAUSES, first_bad_concentration, first_bad_particle, first_too_fast
 from .diagnostics import Diagnostics
 from .errors import SimulationError
 from .model import build_model
+from .relaxation import relax as relax_particles
+from .relaxation import surface_error
 from .releases import install_spill
 from .walls import fluid_mask
 from .schedules import SpecifiedTimes
@@ -209,50 +210,10 @@ class Simulation:
         self.step += 1
 
     def relax(self, duration):
-        """Dynamic relaxation before t = 0 with kinetic damping (Cundall): the particles
-        move under the initial forces and all velocities are reset to zero whenever the
-        kinetic energy passes a peak, so they settle into the discrete equilibrium of the
-        initial state (a lake at rest over an uneven bed). Returns the steps used.
-
-        Throughout, each fluid particle's reference density is its current summation
-        density (``rho0 = rho`` after every update), so the relaxation runs at h = h0 and
-        the relaxed state starts with h = h0 = h_factor dx everywhere, the lattice of the
-        scene's resolution. With rho0 = rho_w d0 from the declared depth instead, a particle
-        whose summation density exceeds rho_w d0 (the depth smoothed over h is larger than
-        d0 at a depth minimum: the apex of the case 6 cone, 13 %) gets h = h0 sqrt(rho0 /
-        rho) < h0: 1.13 dx there, where the square lattice is unstable (the plane's window
-        is narrow: still water on the lattice at h = 1.16 dx has a static mode growing at
-        3.9 /s, at 1.2 dx none). The cone relaxed this way: an apex mode grew to 6e-3 m/s
-        at 20 s; with rho0 = rho, 1.5e-5 m/s (``tests/test_lake_2d.py``). The same rule as
-        a split daughter's or an entering buffer particle's reference density."""
-        m = self.model
-        self._use_threads()
-        n = m.p.n
-        fluid = m.p.kind[:n] == FLUID
-        v0 = m.p.v[:n].copy()
-        m.p.v[:n] = 0.0
-        m.update()
-        m.p.rho0[:n][fluid] = m.p.rho[:n][fluid]
-        t = 0.0
-        steps = 0
-        ke_prev = 0.0
-        while t < duration:
-            dt = m.stable_dt(self.cfl)
-            m.half_kick(dt)
-            m.drift(dt)
-            m.update()
-            m.p.rho0[:n][fluid] = m.p.rho[:n][fluid]
-            m.half_kick(dt)
-            v2 = m.p.v[:n] ** 2
-            ke = float(np.dot(m.p.m[:n], v2 if v2.ndim == 1 else v2.sum(axis=1)))
-            if ke < ke_prev:
-                m.p.v[:n] = 0.0
-                ke = 0.0
-            ke_prev = ke
-            t += dt
-            steps += 1
-        m.p.v[:n] = v0
-        return steps
+        """Dynamic relaxation before t = 0 with kinetic damping (``relaxation.relax``):
+        the particles settle into the discrete equilibrium of the initial state at fixed
+        masses, h = h0 and unchanged concentrations. Returns the steps used."""
+        return relax_particles(self, duration)
 
     def _use_threads(self):
         """Small scenes run on one thread: the start-up of a numba parallel region costs
@@ -291,6 +252,8 @@ class Simulation:
             self.diagnostics["relax_steps"] = self.relax(relax_time)
             self.terms.append("initial_relaxation")
         m.update()
+        if relax_time > 0.0:
+            self.diagnostics["relax_surface_error_m"] = surface_error(m)
         self._check()
         self._fire(start=True)
         dt = m.stable_dt(self.cfl)
