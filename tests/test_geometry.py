@@ -175,17 +175,21 @@ def test_plane_lattice_sum_makes_uniform_water_exact():
     np.testing.assert_allclose(np.linalg.norm(sc.acc[inner], axis=1), 0.0, atol=1e-9)
 
 
-@pytest.mark.parametrize("d", [1, 2])
-def test_reach_of_each_cell_is_the_largest_h_whose_box_covers_it(d):
+@pytest.mark.parametrize("d, seed, n, sigma", [(1, 3, 300, 0.8), (2, 3, 300, 0.8),
+                                                (1, 4, 12, 1.5), (2, 5, 20, 1.5),
+                                                (1, 6, 2000, 0.3), (2, 7, 3000, 0.3)])
+def test_reach_of_each_cell_is_the_largest_h_whose_box_covers_it(d, seed, n, sigma):
     """``cell_max_h``: reach[c] is the largest h_j over the particles whose box of cells,
     k(h_j) = ceil(2 h_j / cw) + 1 cells each way of their own cell, holds c (in a plane
-    spread by rows, then columns): against the direct sum over particles."""
-    rng = np.random.default_rng(3)
-    n, cw = 300, 0.5
+    spread by rows, then columns): against the direct sum over particles, for sparse and
+    dense cells and narrow and wide spreads of h (the spread's queue keeps and retires
+    cells by value and reach)."""
+    rng = np.random.default_rng(seed)
+    cw = 0.5
     shape = (40,) if d == 1 else (23, 17)
     pos = rng.uniform(0.0, cw * np.array(shape), (n, len(shape)))
     x = pos[:, 0].copy() if d == 1 else pos
-    h = rng.lognormal(-1.5, 0.8, n)
+    h = rng.lognormal(-1.5, sigma, n)
     cells = make_cells([0.0] * len(shape), cw, shape, n)
     build_cells(x, n, cells)
     cell_max_h(n, h, cells)

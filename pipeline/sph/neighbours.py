@@ -13,12 +13,12 @@ Bundles (named tuples, which numba passes and caches as one argument):
 ``CellGrid(lo, cw, shape)``
     lower corner (tuple of d_m floats), cell width, cells per axis (tuple of d_m ints);
     tuples, not arrays, so the pair loops keep them in registers.
-``Cells(grid, cell_of, start, count, order, hmax, reach, spread, blocks)``
+``Cells(grid, cell_of, start, count, order, hmax, reach, spread, lane, blocks)``
     the grid and the list: each particle's cell, each cell's first slot and count in
     ``order`` (particle indices in cell order), its largest smoothing length and the
     largest smoothing length of any particle that can reach it (``cell_max_h``; ``spread``
-    is that pass's working row); ``blocks``: the bounds of the pair-force loop's blocks of
-    slots (``momentum.pair_blocks``), one block per thread of numba's pool.
+    is that pass's working row, ``lane`` its queue of cells on a line); ``blocks``: the bounds of the
+    pair-force loop's blocks of slots (``momentum.pair_blocks``), one block per thread of numba's pool.
 """
 from collections import namedtuple
 
@@ -29,7 +29,7 @@ from .geometry import cell_index, dilate_max, point
 from .state import threads
 
 CellGrid = namedtuple("CellGrid", "lo cw shape")
-Cells = namedtuple("Cells", "grid cell_of start count order hmax reach spread blocks")
+Cells = namedtuple("Cells", "grid cell_of start count order hmax reach spread lane blocks")
 
 
 def make_cells(lo, cw, shape, capacity):
@@ -40,7 +40,8 @@ def make_cells(lo, cw, shape, capacity):
     grid = CellGrid(lo, float(cw), shape)
     return Cells(grid, np.zeros(capacity, np.int64), np.zeros(ncell, np.int64),
                  np.zeros(ncell, np.int64), np.zeros(capacity, np.int64), np.zeros(ncell),
-                 np.zeros(ncell), np.zeros(ncell), np.zeros(threads() + 1, np.int64))
+                 np.zeros(ncell), np.zeros(ncell), np.zeros(ncell, np.int64),
+                 np.zeros(threads() + 1, np.int64))
 
 
 def resize_cells(cells, capacity):
@@ -83,7 +84,7 @@ def cell_max_h(n, h, cells):
         c = cells.cell_of[i]
         if h[i] > hmax[c]:
             hmax[c] = h[i]
-    dilate_max(cells.grid, hmax, cells.reach, cells.spread)
+    dilate_max(cells.grid, hmax, cells.reach, cells.spread, cells.lane)
 
 
 @njit(cache=True, nogil=True)
