@@ -1,7 +1,10 @@
 """The extremes matrix (issue 9): every row of ``pipeline.compare.extremes.ROWS`` runs and
 meets its check against an exact solution or an invariant (or stops with the clear error
 its row allows). The slow rows (1e5 particles, 1e6 steps) run with ``-m slow``; the one
-known failure is kept as a strict xfail so that it is seen, and noticed when it is fixed.
+known failure would be kept as a strict xfail (a row tagged ``known_failure``, with its
+``reason``) so that it is seen, and noticed when it is fixed. The last one, the dam break
+h_r / h_l = 1e-6 (film particles thrown ahead of the bore), meets its check since the
+heavier neighbours' kernel of ``pipeline.sph.density`` (``HEAVY_H_RATIO``).
 """
 import numpy as np
 import pytest
@@ -14,9 +17,7 @@ def _param(row):
     if row.slow:
         marks.append(pytest.mark.slow)
     if row.tags.get("known_failure"):
-        marks.append(pytest.mark.xfail(strict=True, reason=(
-            "1e-6 m film particles overrun by the bore run up to 20 % faster than 2 sqrt(g h_l) "
-            "with h held at 0.2 h0 (0.01 % of the mass); h_min_factor = 1 meets the bound")))
+        marks.append(pytest.mark.xfail(strict=True, reason=row.tags.get("reason", "known failure")))
     return pytest.param(row, marks=marks, id=f"{row.group}: {row.name}")
 
 

@@ -80,14 +80,14 @@ ROWS: list[Row] = [
     Row("friction", "n = 1.0 on a slope", _slope(1.0, 30.0), _check_slope, "as n = 0.1"),
     *[Row("dam break", f"h_r / h_l = {q:g}", _dambreak(q), _check_dambreak(b),
           "sum |h - exact| / sum |exact - h(0)| <= bound at dx = 0.1 m, every |u| within 5 % "
-          f"of 2 sqrt(g h_l), volume to 1e-12; bound {b:g}", tags={"known_failure": q == 1e-6})
+          f"of 2 sqrt(g h_l), volume to 1e-12; bound {b:g}")
       for q, b in ((0.0, 0.02), (1e-6, 0.02), (1e-3, 0.02), (0.05, 0.02), (0.5, 0.02),
                    (0.99, 0.05))],
-    # film particles of 1e-6 m overrun by the bore: with h held at 0.2 h0 their own density
-    # gradient is that of a support 5 times smaller than the deep particles', and 223 of them
-    # run at up to 7.5 m/s just ahead of the front (0.01 % of the mass; the depth error is
-    # 0.9 %). Holding h at h0 (h_min_factor = 1) keeps them at 6.40 m/s, 5 times fewer steps,
-    # depth error 1.3 %:
+    # film particles of 1e-6 m overrun by the bore: with h held at 0.2 h0 and each deep
+    # particle summed as a point mass in their kernels, 223 of them ran at up to 7.5 m/s
+    # just ahead of the front (rebounds off it; 0.01 % of the mass). Summing the heavier
+    # neighbour at 0.1 of its h (sph.density.HEAVY_H_RATIO) keeps them at 6.05 m/s (depth
+    # error 0.013, was 0.009); holding h at h0 as well (h_min_factor = 1): 6.40 m/s, 0.014:
     Row("dam break", "h_r / h_l = 1e-6, h_min_factor = 1",
         {**_dambreak(1e-6), "name": "dambreak_ratio_1e-6_hmin1",
          "numerics": {"dx": 0.1, "h_min_factor": 1.0}}, _check_dambreak(0.02),
