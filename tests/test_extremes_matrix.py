@@ -1,10 +1,8 @@
 """The extremes matrix (issue 9): every row of ``pipeline.compare.extremes.ROWS`` runs and
 meets its check against an exact solution or an invariant (or stops with the clear error
 its row allows). The slow rows (1e5 particles, 1e6 steps) run with ``-m slow``; the one
-known failure would be kept as a strict xfail (a row tagged ``known_failure``, with its
-``reason``) so that it is seen, and noticed when it is fixed. The last one, the dam break
-h_r / h_l = 1e-6 (film particles thrown ahead of the bore), meets its check since the
-heavier neighbours' kernel of ``pipeline.sph.density`` (``HEAVY_H_RATIO``).
+known failures (rows tagged ``known_failure``, with their ``reason``) are kept as strict
+xfails so that they are seen, and noticed when they are fixed.
 """
 import numpy as np
 import pytest

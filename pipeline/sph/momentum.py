@@ -23,7 +23,6 @@ from .geometry import add_to_part, axpy, dim, distance, dot, gradient_norm, poin
 from .geometry import row_range, separation, store, sum_parts, unit, zero
 from .kernels import FAST, dw_shape
 from .neighbours import CellGrid
-from .density import HEAVY_H_RATIO
 from .riemann import midpoint_jump, riemann_pi, slope_along, velocity_slopes
 
 #: ``dissipation`` of ``internal_acceleration`` (a bool True/False reads as VISCOSITY/none)
@@ -193,17 +192,8 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation):
                         continue
                     r = distance(d)
                     e = unit(d, r)
-                    mj = ms[jj]
-                    if mj > mi and HEAVY_H_RATIO * inv_hi > ihj:
-                        ihp = ihj / HEAVY_H_RATIO
-                        dwi = dw_shape(r * ihp) * gradient_norm(x, ihp)
-                    else:
-                        dwi = dw_shape(r * inv_hi) * ai
-                    if mi > mj and HEAVY_H_RATIO * ihj > inv_hi:
-                        ihp = inv_hi / HEAVY_H_RATIO
-                        dwj = dw_shape(r * ihp) * gradient_norm(x, ihp)
-                    else:
-                        dwj = dw_shape(r * ihj) * gradient_norm(x, ihj)
+                    dwi = dw_shape(r * inv_hi) * ai
+                    dwj = dw_shape(r * ihj) * gradient_norm(x, ihj)
                     vij = separation(vi, point(vs, jj))
                     f = dwi * pci + dwj * pcs[jj]
                     vdotx = dot(vij, d)
@@ -216,6 +206,7 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation):
                         pi_ij = -av * (csi + css[jj]) * vdotx / (
                             (rhoi + rhos[jj]) * math.sqrt(r2 + eta2))
                         f += pi_ij * 0.5 * (dwi + dwj)
+                    mj = ms[jj]
                     a = axpy(a, -mj * f, e)
                     dr += mj * ve * dwi
                     if fj:                      # Newton's third law: -f on j, along -e
