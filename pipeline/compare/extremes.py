@@ -28,6 +28,7 @@ from .extreme_scenes import (
     _pool_bound_mixed, _pool_bound_uniform, _slope, _supercritical, _thacker,
     pool_exact, slope_velocity,
 )
+from .extreme_scenes_2d import rows_2d
 
 __all__ = ["ROWS", "Row", "Verdict", "matrix_table", "pool_exact", "run_row", "slope_velocity"]
 
@@ -134,6 +135,8 @@ ROWS: list[Row] = [
     Row("long run", "1e6 steps", _long(1e6), _check_long,
         "water and solute drift within round-off growth", slow=True),
 ]
+# the same groups in a plane (pipeline/compare/extreme_scenes_2d.py)
+ROWS += rows_2d(Row)
 
 
 def run_row(row: Row) -> Verdict:
