@@ -16,7 +16,8 @@ import numpy as np
 
 from ..exact.sloshing import (thacker_omega, thacker_planar_2d, thacker_shoreline_2d,
                               wall_bore)
-from .extreme_scenes import (G, _check_long, _fluid_last, _last, _long, _pool_bound_mixed,
+from .extreme_scenes import (G, _check_long, _check_unchanged, _fluid_last, _last, _long,
+                             _pool_bound_mixed,
                              _pool_bound_uniform, _scene, _solute_drift, _volume_drift,
                              dambreak_exact, pool_exact, slope_velocity)
 
@@ -331,12 +332,26 @@ BORE_REASON = (
     "1.3418 m); its position and the depth at the wall (1.3410 m) agree")
 
 
+FILM_2D = (
+    "as on a line (the 1D row's FILM_REBOUND): a film particle (1e-6 of a deep particle's "
+    "mass, h = 2.6e-6 m) overrun by the bore leaves it at 7.80 m/s against the exact bound "
+    "2 sqrt(g h_l) = 6.26 (+5 % allowed); 230 film particles (4e-7 of the mass) move across at "
+    "up to 1.9 m/s; the depth error 0.042 meets its bound; 1D on the same scene: 7.08 m/s")
+BORE_005_2D = (
+    "the 2D bore does not converge as the 1D one: centre-line depth error / change 0.054 at "
+    "dx = 0.1 m and 0.049 at 0.05 (1D on the same scene 0.032 and 0.021); 51 particles in the "
+    "bore (h up to 0.33 m, 0.5 % of the mass) move across at up to 0.84 m/s (rms v 1.8e-2 "
+    "m/s; exact v = 0)")
+
+
 def rows_2d(Row):
     """The 2D rows, each a :class:`Row` of group ``"2D <group>"`` (the 1D group's name)."""
     return [
         Row("2D diffusion", "Du = 0 (2D)", _pool2(0.0, "explicit", 1.0), _check_unchanged2,
             "the 1D pool 2.5 m wide (5 rows, 500 particles): each particle keeps its C "
             "exactly, no diffusion term"),
+        Row("2D diffusion", "Du = 1e-9 (2D)", _pool2(1e-9, "explicit", 1.0), _check_unchanged(4.0),
+            "C changes by at most 4 Du t / dx^2 (one SPH exchange across the step; the 1D bound)"),
         Row("2D diffusion", "Du = 1e2, explicit (2D)", _pool2(1e2, "explicit", 0.5),
             _check_pool2(_pool_bound_mixed), "max |C - exact cosine series along x| <= 1e-3 "
             "(the 1D bound: the operator's O((k h)^2) error on the resolved modes; measured "
@@ -352,22 +367,28 @@ def rows_2d(Row):
                                              ("1e5", 1e5, "implicit", 0.5, False),
                                              ("1e8", 1e8, "chebyshev", 0.05, True),
                                              ("1e8", 1e8, "implicit", 0.1, False))],
-        Row("2D friction", "n = 0.1 on a slope (2D channel)", _slope2(0.1), _check_slope2,
-            "1000 m x 20 m channel, side walls (4 rows): interior u = u_n tanh(g S t / u_n) "
-            "within 0.1 % (as 1D; measured 9.4e-6), never reversed, |v| <= 1e-6 u (free slip "
-            "keeps the flow uniform across; measured 3e-14 m/s), depth > 0"),
+        *[Row("2D friction", f"n = {n:g} on a slope (2D channel)", _slope2(n), _check_slope2,
+              "1000 m x 20 m channel, side walls (4 rows): interior u = "
+              + ("g S t" if n == 0 else "u_n tanh(g S t / u_n)") + " within 0.1 % (as 1D; "
+              f"measured {err}), never reversed, |v| <= 1e-6 u (free slip keeps the flow uniform "
+              "across; measured 2e-14 m/s), depth > 0")
+          for n, err in ((0.0, "2.1e-5"), (0.1, "9.4e-6"), (1.0, "1.1e-5"))],
         # the error measure falls with c0 t / dx (47 here): the 1D solver on the same scene
-        # gives 0.025 / 0.040 / 0.035 (h_r / h_l = 0 / 1e-3 / 0.5), the 2D one 0.039 / 0.048
-        # / 0.038; the bound 0.05 is 1.25 times the worst 1D number. At 1e-3, 279 film
-        # particles (0.17 % of the mass) overrun by the bore move across at up to 0.96 m/s
-        # (exact 0): their mass-weighted rms v is 1e-2 m/s
+        # gives 0.025 / 0.029 / 0.040 / 0.032 / 0.035 (h_r / h_l = 0 / 1e-6 / 1e-3 / 0.05 / 0.5),
+        # the 2D one 0.039 / 0.042 / 0.047 / 0.054 / 0.038; the bound 0.05 is 1.25 times the
+        # worst 1D number. At 0.99 the change is 0.01 m and its smearing over the bore's few
+        # dx dominates: 1D 0.079, 2D 0.095, bound 0.1 (1.25 times 1D). At 1e-3, 238 film
+        # particles (7e-4 of the mass) overrun by the bore move across at up to 1.2 m/s
+        # (exact 0): their mass-weighted rms v is 8.8e-3 m/s
         *[Row("2D dam break", f"h_r / h_l = {q:g} (2D channel)", _dambreak2(q),
-              _check_dambreak2(0.05), "24 m x 0.5 m channel (5 rows), dam at 12 m, t = 1.5 s, "
-              "dx = 0.1 m: centre-line sum |h - exact| / sum |exact - h(0)| <= 0.05 (1D on the "
-              "same scene 0.025 / 0.040 / 0.035 for h_r / h_l = 0 / 1e-3 / 0.5), every speed "
-              "within 5 % of 2 sqrt(g h_l), mass-weighted rms v <= 1 % of sqrt(g h_l) (exact "
-              "v = 0), volume to 1e-12")
-          for q in (0.0, 1e-3, 0.5)],
+              _check_dambreak2(b), "24 m x 0.5 m channel (5 rows), dam at 12 m, t = 1.5 s, "
+              f"dx = 0.1 m: centre-line sum |h - exact| / sum |exact - h(0)| <= {b:g} (1D on the "
+              f"same scene {e1}), every speed within 5 % of 2 sqrt(g h_l), mass-weighted rms v "
+              "<= 1 % of sqrt(g h_l) (exact v = 0), volume to 1e-12",
+              tags={"known_failure": True, "reason": reason} if reason else {})
+          for q, b, e1, reason in ((0.0, 0.05, 0.025, None), (1e-6, 0.05, 0.029, FILM_2D),
+                                   (1e-3, 0.05, 0.040, None), (0.05, 0.05, 0.032, BORE_005_2D),
+                                   (0.5, 0.05, 0.035, None), (0.99, 0.1, 0.079, None))],
         Row("2D wetting and drying", "sloshing in a paraboloid (Thacker, 2D)", _thacker2(),
             _check_thacker2(0.015, 2.0), "Thacker's planar solution in a paraboloid (h0 0.2 m, "
             "a 2 m, A 0.3 m/s; pipeline.exact.sloshing.thacker_planar_2d), dx = 0.1 m: grid "

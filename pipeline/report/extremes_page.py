@@ -30,7 +30,8 @@ def extremes_page(out_dir, mode, log):
         "solution or an invariant. A row passes when the run meets its check, or stops with "
         "a clear error where the row allows one. The same rows are the tests of "
         "<code>tests/test_extremes_matrix.py</code>; the scenes and checks are "
-        "<code>pipeline/compare/extremes.py</code>.</p>",
+        "<code>pipeline/compare/extremes.py</code>, those in a plane (the groups named "
+        "2D) <code>pipeline/compare/extreme_scenes_2d.py</code>.</p>",
         f"<p><b>{n_pass} of {len(df)} rows pass.</b>"
         + (f" Left out in this profile (slow; the <code>full</code> profile runs them): "
            f"{html.escape(', '.join(left_out))}." if left_out else "") + "</p>"]
