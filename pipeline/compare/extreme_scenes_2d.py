@@ -339,9 +339,10 @@ FILM_2D = (
     "up to 1.9 m/s; the depth error 0.042 meets its bound; 1D on the same scene: 7.08 m/s")
 BORE_005_2D = (
     "the 2D bore does not converge as the 1D one: centre-line depth error / change 0.054 at "
-    "dx = 0.1 m and 0.049 at 0.05 (1D on the same scene 0.032 and 0.021); 51 particles in the "
-    "bore (h up to 0.33 m, 0.5 % of the mass) move across at up to 0.84 m/s (rms v 1.8e-2 "
-    "m/s; exact v = 0)")
+    "dx = 0.1 m and 0.049 at 0.05 (1D on the same scene 0.032 and 0.021), the same 0.054 in a "
+    "1 m channel (10 rows); 51 particles in the bore (h up to 0.33 m, 0.5 % of the mass) move "
+    "across at up to 0.84 m/s (rms v 1.8e-2 m/s; exact v = 0), and the fastest at 3.35 m/s, "
+    "21 % above the exact maximum 2.78 m/s (3.91 m/s in the 1 m channel)")
 
 
 def rows_2d(Row):
@@ -401,8 +402,10 @@ def rows_2d(Row):
             tags={"known_failure": True, "reason": LAKE_REASON}),
         *[Row("2D boundaries", f"supercritical inflow, Froude {fr:g} (2D)", _supercritical2(fr),
               _check_uniform2, "250 m x 10 m, inflow and outflow sections across the ends (4 "
-              "rows): uniform depth and velocity within 1 % after two transits (as 1D), |v| <= "
-              "1 % of u")
+              "rows): uniform depth and velocity within 1 % after two transits (the 1D bound), "
+              "|v| <= 1 % of u. Measured: depth 8.9e-3 / 4.0e-3 at Froude 2 / 5, against 1e-14 "
+              "on a line on the same scene: the disturbance enters at the inflow section and is "
+              "largest in the rows beside the side walls (9.0e-3 there, 5.6e-3 in the middle)")
           for fr in (2.0, 5.0)],
         Row("2D boundaries", "flow driven into a dead-end wall (2D channel)", _dead_end2(),
             _check_bore2(5e-3, 3.0), "200 m x 4 m, inflow 1 m/s at 1 m: on the centre line the "
