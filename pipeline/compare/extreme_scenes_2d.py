@@ -415,6 +415,11 @@ def rows_2d(Row):
         Row("2D resolution", "5 particles across a column (2D)", _column2(), _check_column2,
             "a 1 m x 1 m column at dx = 0.2 m (25 particles) released into a 10 m x 1 m box: "
             "runs, speeds within 5 % of 2 sqrt(g h), volume to 1e-12, depth > 0, none outside"),
+        Row("2D resolution", "Thacker's paraboloid at dx = 0.05 m (2D, 5,132 particles)",
+            {**_thacker2(dx=0.05), "name": "thacker2d_sloshing_dx0.05"},
+            _check_thacker2(0.005, 2.0), "as the Thacker row at half the spacing: rel. L1 <= "
+            "0.5 % (1.5 % at dx = 0.1 over 2^1.7, the order measured between 0.1 and 0.05; "
+            "measured 0.35 %), the disk's extent within 2 dx (measured 1.1 dx)"),
         Row("2D CFL", "CFL 0.05 (2D)", _dambreak2(0.5, cfl=0.05, name="cfl2d_0.05"),
             _check_dambreak2(0.05), "as the 2D dam break h_r / h_l = 0.5"),
         Row("2D CFL", "CFL 1.0 (2D)", _dambreak2(0.5, cfl=1.0, name="cfl2d_1"),
