@@ -1,5 +1,7 @@
 """Stale numba caches are dropped when any source of the kernel package changes (a kernel
 inlines helpers of other modules, which numba's own per-file stamp does not see)."""
+import pytest
+
 from pipeline.sph import _drop_stale_caches
 
 
@@ -18,3 +20,36 @@ def test_caches_are_dropped_when_any_source_changes_and_kept_otherwise(tmp_path)
     assert _drop_stale_caches(tmp_path)
     assert not any(f.exists() for f in built)
     assert not _drop_stale_caches(tmp_path)
+
+
+_RUN = r"""
+import hashlib, numpy as np
+from pipeline.scenario import load_scene
+from pipeline.simulation import Simulation
+sim = Simulation(load_scene("scenarios/case5_dambreak.toml", "wet_bed",
+                            ["numerics.dx=2.0", "output.times=[40.0]"]), progress=False)
+sim.run()
+p = sim.model.p
+print(sim.step, hashlib.sha256(p.x[:p.n].tobytes() + p.v[:p.n].tobytes()
+                               + p.rho[:p.n].tobytes() + p.h[:p.n].tobytes()).hexdigest())
+"""
+
+
+@pytest.mark.slow
+def test_a_fresh_build_and_the_cached_one_give_the_same_bits(tmp_path):
+    """The kernels numba compiles in a process and those it loads from its cache in the
+    next give the same state bit for bit (they did not while the pair loops' fast-math
+    flags allowed contraction into fused multiply-adds: 5b's first density differed by
+    3.4e-13 at one particle). A cache directory of its own makes the first run compile
+    everything."""
+    import os
+    import pathlib
+    import subprocess
+    import sys
+
+    root = pathlib.Path(__file__).resolve().parents[1]
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache"), "NUMBA_NUM_THREADS": "1"}
+    runs = [subprocess.run([sys.executable, "-c", _RUN], cwd=root, env=env, capture_output=True,
+                           text=True, check=True).stdout.split() for _ in range(2)]
+    assert any((tmp_path / "cache").rglob("*.nbc"))       # the second run had a cache to load
+    assert runs[0] == runs[1]
