@@ -58,21 +58,16 @@ def kick_scalar(n, c, dcdt, half_dt):
         c[i] += half_dt * dcdt[i]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, parallel=True)
 def stable_dt(n, kind, h, rho, v, g, rho_w, cfl, du_max):
     """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du] over the
-    fluid and buffer particles."""
+    fluid and buffer particles (a min over threads: the same at any thread count)."""
     dt = 1e300
-    for i in range(n):
-        if kind[i] < 0:
-            continue
-        c = (g * rho[i] / rho_w) ** 0.5
-        hi = h[i]
-        d = cfl * hi / (c + speed(v, i))
-        if d < dt:
-            dt = d
-        if du_max > 0.0:
-            d = 0.125 * hi * hi / du_max
-            if d < dt:
-                dt = d
+    for i in prange(n):
+        if kind[i] >= 0:
+            hi = h[i]
+            d = cfl * hi / ((g * rho[i] / rho_w) ** 0.5 + speed(v, i))
+            if du_max > 0.0:
+                d = min(d, 0.125 * hi * hi / du_max)
+            dt = min(dt, d)
     return dt

@@ -52,18 +52,30 @@ def pair_coefficients(n_all, p, sc, g, rho_w):
         csnd[i] = math.sqrt(g * rho[i] / rho_w)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, parallel=True)
 def gather_pair_fields(n, n_all, order, p, sc):
     """The fields of the pair loop in cell order (x and m are gathered already), and which
     slots hold fluid particles (not a wall ghost, ``>= n``, a buffer or an inactive one)."""
-    for idx in range(n_all):
+    v = p.v
+    rho = p.rho
+    kind = p.kind
+    inv_h = sc.inv_h
+    pc = sc.pc
+    csnd = sc.csnd
+    vs = sc.vs
+    rhos = sc.rhos
+    ihs = sc.ihs
+    pcs = sc.pcs
+    css = sc.css
+    fluid_s = sc.fluid_s
+    for idx in prange(n_all):
         j = order[idx]
-        sc.vs[idx] = p.v[j]
-        sc.rhos[idx] = p.rho[j]
-        sc.ihs[idx] = sc.inv_h[j]
-        sc.pcs[idx] = sc.pc[j]
-        sc.css[idx] = sc.csnd[j]
-        sc.fluid_s[idx] = j < n and p.kind[j] == 0
+        vs[idx] = v[j]
+        rhos[idx] = rho[j]
+        ihs[idx] = inv_h[j]
+        pcs[idx] = pc[j]
+        css[idx] = csnd[j]
+        fluid_s[idx] = j < n and kind[j] == 0
 
 
 #: iterations of the block loop per block (all but the first of each are empty): numba's

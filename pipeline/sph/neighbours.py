@@ -23,7 +23,7 @@ Bundles (named tuples, which numba passes and caches as one argument):
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .geometry import cell_index, dilate_max, point
 from .state import threads
@@ -87,9 +87,9 @@ def cell_max_h(n, h, cells):
     dilate_max(cells.grid, hmax, cells.reach, cells.spread, cells.lane)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, parallel=True)
 def gather_sorted(n_all, order, src, dst):
     """dst[idx] = src[order[idx]]: a field in cell order, for sequential pair loops
     (a vector field's rows move together)."""
-    for idx in range(n_all):
+    for idx in prange(n_all):
         dst[idx] = src[order[idx]]
