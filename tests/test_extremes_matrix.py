@@ -1,8 +1,9 @@
 """The extremes matrix (issue 9): every row of ``pipeline.compare.extremes.ROWS`` runs and
 meets its check against an exact solution or an invariant (or stops with the clear error
-its row allows). The slow rows (1e5 particles, 1e6 steps) run with ``-m slow``; the one
-known failures (rows tagged ``known_failure``, with their ``reason``) are kept as strict
-xfails so that they are seen, and noticed when they are fixed.
+its row allows). The slow rows (1e5 particles, 1e6 steps, the 2D pool at Du = 1e8 on the
+Chebyshev path) run with ``-m slow``; the known failures (rows tagged ``known_failure``,
+with their ``reason``) are kept as strict xfails so that they are seen, and noticed when
+they are fixed.
 """
 import numpy as np
 import pytest
