@@ -325,13 +325,6 @@ LAKE_REASON = (
     "10, 15, 20 s, the fastest particles on the shoreline ring (r = 1.15 m, h = 0.012 m, "
     "eta down to 0.118 m at 20 s against 0.15); relaxed start (relax_time = 2 s) 5.3e-3, "
     "3.1e-3, 5.1e-3, 1.0e-2 m/s; the 1D bump meets 5e-3")
-BORE_REASON = (
-    "the 2D subcritical inflow section (u = 1 m/s imposed, 4 lattice rows between side walls) "
-    "settles by 20 s at u = 0.964 m/s, h = 0.987 m (discharge 4.9 % low; 8 rows: u = 0.979, "
-    "h = 0.993; on a line 1.0000), so the bore fed from it is 1.1 % low (1.327 against "
-    "1.3418 m); its position and the depth at the wall (1.3410 m) agree")
-
-
 FILM_2D = (
     "as on a line (the 1D row's FILM_REBOUND): a film particle (1e-6 of a deep particle's "
     "mass, h = 2.6e-6 m) overrun by the bore leaves it at 7.80 m/s against the exact bound "
@@ -410,8 +403,9 @@ def rows_2d(Row):
         Row("2D boundaries", "flow driven into a dead-end wall (2D channel)", _dead_end2(),
             _check_bore2(5e-3, 3.0), "200 m x 4 m, inflow 1 m/s at 1 m: on the centre line the "
             "reflected bore's depth within 0.5 % (as 1D), the upstream state (1 m, 1 m/s) "
-            "within 0.5 %, the bore's position within 3 dx",
-            tags={"known_failure": True, "reason": BORE_REASON}),
+            "within 0.5 %, the bore's position within 3 dx. Measured: 1.3410 m against 1.3418, "
+            "upstream 1.0000 m, 1.0000 m/s (the section's buffer particles have their images "
+            "across the side walls; without them the inflow delivered 4.9 % less)"),
         Row("2D resolution", "5 particles across a column (2D)", _column2(), _check_column2,
             "a 1 m x 1 m column at dx = 0.2 m (25 particles) released into a 10 m x 1 m box: "
             "runs, speeds within 5 % of 2 sqrt(g h), volume to 1e-12, depth > 0, none outside"),

@@ -136,8 +136,16 @@ class SegmentWalls:
         y0, y1 = (float(v) for v in d.y)
         scale = max(1.0, abs(x0), abs(x1), abs(y0), abs(y1))
         self.tol = 1e-10 * scale
-        box = [(d.south, (x0, y0, x1, y0)), (d.right, (x1, y0, x1, y1)),
-               (d.north, (x1, y1, x0, y1)), (d.left, (x0, y1, x0, y0))]
+        num = scene.numerics
+        reach_max = 2.0 * num.h_max_factor * num.h_factor * float(num.dx)
+        # the side walls go on past an open section along the buffer zone (and the reach of
+        # its particles), so that buffer particles get their images across them as the
+        # fluid does: without them the first particles inside the corner miss those
+        # neighbours (a 2D inflow 4 rows wide delivered 4.9 % less than it imposed)
+        xa = x0 - self._open_extent(scene, "left", reach_max)
+        xb = x1 + self._open_extent(scene, "right", reach_max)
+        box = [(d.south, (xa, y0, xb, y0)), (d.right, (x1, y0, x1, y1)),
+               (d.north, (xb, y1, xa, y1)), (d.left, (x0, y1, x0, y0))]
         segs = [s for kind, s in box if kind == "wall"]
         owner = [-1] * len(segs)
         psign = []
@@ -166,8 +174,6 @@ class SegmentWalls:
                             cvert.append(0.5 * (pk + pj))
         self.corners = np.array(corners, np.int64).reshape(-1, 2)
         self.cvert = np.array(cvert, float).reshape(-1, 2)
-        num = scene.numerics
-        reach_max = 2.0 * num.h_max_factor * num.h_factor * float(num.dx)
         near = [[j for j in range(ns) if _segment_distance(self.seg[k], self.seg[j])
                  < 2.0 * reach_max] for k in range(ns)]
         self.ghosts_per_particle = max(
@@ -185,6 +191,15 @@ class SegmentWalls:
 
     def __bool__(self):
         return self.seg.shape[0] > 0
+
+    @staticmethod
+    def _open_extent(scene, side, reach):
+        """How far past an open section at ``side`` the side walls go: its buffer zone and
+        the reach of its particles (0 where the side is a wall)."""
+        if getattr(scene.domain, side) not in ("inflow", "outflow"):
+            return 0.0
+        layers = int(getattr(scene.boundary, side).buffer_layers)
+        return (layers + 1.0) * float(scene.numerics.dx) + reach
 
     def _storage(self, cap):
         """Per-slot arrays for ``cap`` particles (kept, grown with the model's storage)."""

@@ -257,7 +257,8 @@ def _images(i, x, v, m, src, gsign, vmap, seg, nrm, owner, psign, box, corners, 
 @njit(cache=True, nogil=True, parallel=True)
 def make_segment_ghosts(n, g0, p, sc, seg, nrm, owner, psign, box, corners, cvert, reach, tol,
                         offsets, vmap):
-    """Append the images of the fluid particles ``0..n-1`` from slot ``g0`` on (after the
+    """Append the images of the active particles ``0..n-1`` (fluid and the buffer particles
+    of open sections, which are water beside the section) from slot ``g0`` on (after the
     active particles and any ghosts already there), in particle order; return their
     number (-1 when the storage is full). ``offsets`` (capacity) is scratch."""
     x = p.x
@@ -269,7 +270,7 @@ def make_segment_ghosts(n, g0, p, sc, seg, nrm, owner, psign, box, corners, cver
     cap = x.shape[0]
     for i in prange(n):
         offsets[i] = 0
-        if kind[i] == 0:
+        if kind[i] >= 0:
             offsets[i] = _images(i, x, v, m, src, gsign, vmap, seg, nrm, owner, psign, box,
                                  corners, cvert, reach, tol, 0, False)
     total = 0
@@ -281,7 +282,7 @@ def make_segment_ghosts(n, g0, p, sc, seg, nrm, owner, psign, box, corners, cver
         return -1
     for i in prange(n):
         last = total if i == n - 1 else offsets[i + 1]
-        if kind[i] == 0 and last > offsets[i]:      # only the particles that have images
+        if kind[i] >= 0 and last > offsets[i]:      # only the particles that have images
             _images(i, x, v, m, src, gsign, vmap, seg, nrm, owner, psign, box, corners, cvert,
                     reach, tol, g0 + offsets[i], True)
     return total

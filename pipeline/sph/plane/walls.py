@@ -3,7 +3,13 @@
 A fluid particle within ``reach`` of a wall side has a ghost mirrored across it, with its
 mass and the velocity component normal to that side reversed (no penetration, free slip);
 near a corner the image across both sides is added too, so a corner particle's
-neighbourhood is complete. ``sc.src[g]`` is the particle ghost g mirrors and
+neighbourhood is complete. The buffer particles of an open section (beyond an open end of
+the box, between the side walls) are mirrored across the side walls as the fluid is: they
+are water next to the section, and without their images the fluid particles in the corner
+where the section meets a side wall miss those neighbours (measured: a subcritical inflow
+imposing 1 m/s at 1 m into a channel 4 rows wide settled at h = 0.981 m, u = 0.987 m/s,
+the first particle by the wall at h = 0.922, u = 0.666; with them the imposed state
+exactly). ``sc.src[g]`` is the particle ghost g mirrors and
 ``sc.gsign[g]`` the signs (+-1, +-1) that map its velocity to the ghost's; density,
 smoothing length, beta and concentrations are copied after the density solve
 (``sph.ghosts``). ``walls`` holds which sides are walls: (x0, x1, y0, y1) as 0/1.
@@ -50,7 +56,7 @@ def make_ghosts(n, p, sc, box, walls, reach):
     x0, x1, y0, y1 = box
     g = n
     for i in range(n):
-        if p.kind[i] != 0:
+        if p.kind[i] < 0:
             continue
         xi = p.x[i, 0]
         yi = p.x[i, 1]
@@ -73,12 +79,13 @@ def make_ghosts(n, p, sc, box, walls, reach):
 
 @njit(cache=True, nogil=True)
 def reflect_through_walls(n, p, box, walls):
-    """Safety net: a fluid particle that crossed a wall side is reflected back (position
-    and normal velocity); returns how many."""
+    """Safety net: a fluid or buffer particle that crossed a wall side is reflected back
+    (position and normal velocity); returns how many. (A buffer particle lies beyond an
+    open side, which is no wall: only the side walls along its section can turn it.)"""
     x0, x1, y0, y1 = box
     count = 0
     for i in range(n):
-        if p.kind[i] != 0:
+        if p.kind[i] < 0:
             continue
         if walls[0] and p.x[i, 0] < x0:
             p.x[i, 0] = 2.0 * x0 - p.x[i, 0]
