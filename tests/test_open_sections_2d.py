@@ -64,15 +64,26 @@ def run(scene_dict, judge_from):
     return sim, worst, v0
 
 
+@pytest.fixture(params=["box", "segments"])
+def walls(request, monkeypatch):
+    """The side walls as the box's (``BoxWalls``) or as segments (``SegmentWalls``, what a
+    scene with ``[[case.walls]]`` uses)."""
+    if request.param == "segments":
+        from pipeline.simulation import model, walls as w
+        monkeypatch.setattr(model, "scene_walls", w.SegmentWalls)
+    return request.param
+
+
 @pytest.mark.parametrize("width", [4.0, 8.0])
 @pytest.mark.parametrize("imposed", ["velocity", "discharge"])
-def test_subcritical_inflow_delivers_the_imposed_discharge(width, imposed):
+def test_subcritical_inflow_delivers_the_imposed_discharge(width, imposed, walls):
     """Inflow u = 1 m/s (or q = 1 m2/s) at 1 m, outflow depth 1 m, starting from that
     state: 30 s (0.75 transits) later the whole channel is still at it, every row alike;
     the sections passed q W t (to one particle per row) and the volume is its balance."""
     u, d0 = 1.0, 1.0
     inflow = {"velocity": u} if imposed == "velocity" else {"discharge": u * d0}
     sim, worst, v0 = run(channel(width, inflow, {"depth": d0}, u), 0.0)
+    assert type(sim.model.walls).__name__ == {"box": "BoxWalls", "segments": "SegmentWalls"}[walls]
     assert worst.max() < 1e-10, worst
     bal = sim.model.open.balance()
     rows = width / 1.0
