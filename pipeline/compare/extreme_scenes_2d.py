@@ -396,9 +396,9 @@ def rows_2d(Row):
         *[Row("2D boundaries", f"supercritical inflow, Froude {fr:g} (2D)", _supercritical2(fr),
               _check_uniform2, "250 m x 10 m, inflow and outflow sections across the ends (4 "
               "rows): uniform depth and velocity within 1 % after two transits (the 1D bound), "
-              "|v| <= 1 % of u. Measured: depth 8.9e-3 / 4.0e-3 at Froude 2 / 5, against 1e-14 "
-              "on a line on the same scene: the disturbance enters at the inflow section and is "
-              "largest in the rows beside the side walls (9.0e-3 there, 5.6e-3 in the middle)")
+              "|v| <= 1 % of u. Measured: depth 1.3e-14 / 1.0e-14 at Froude 2 / 5, as on a "
+              "line (8.9e-3 / 4.0e-3 while the buffer particles had no images across the side "
+              "walls, 134fe7a)")
           for fr in (2.0, 5.0)],
         Row("2D boundaries", "flow driven into a dead-end wall (2D channel)", _dead_end2(),
             _check_bore2(5e-3, 3.0), "200 m x 4 m, inflow 1 m/s at 1 m: on the centre line the "

@@ -79,13 +79,19 @@ def section_normals(ends):
 def segment_crossings(ends, prev, now):
     """(k, n) signs: +1 / -1 where the path of each particle from ``prev`` to ``now``
     ((n, 2); NaN rows: no path) crosses segment k of ``ends`` (k, 4) along / against its
-    normal, else 0. A path that ends exactly on the segment's line counts as on the side
-    the normal points to (so a particle resting on the line and leaving it counts once)."""
+    normal, else 0. A path that ends exactly on the segment's line counts as on one side
+    of it, the same for both orientations of the segment (the side the normal of its
+    canonical orientation, ends in lexicographic order, points to), so a particle resting
+    on the line and leaving it counts once, and a segment and its reverse count the same
+    crossings with opposite signs, at the same steps."""
     e = np.asarray(ends, float).reshape(-1, 4)
     out = np.zeros((e.shape[0], now.shape[0]))
     ok = np.isfinite(prev[:, 0])
     p0, p1 = prev[ok], now[ok]
     for k, (ax, ay, bx, by) in enumerate(e):
+        flip = 1.0
+        if (bx, by) < (ax, ay):                 # the canonical orientation: a before b
+            ax, ay, bx, by, flip = bx, by, ax, ay, -1.0
         ux, uy = bx - ax, by - ay
         s0 = ux * (p0[:, 1] - ay) - uy * (p0[:, 0] - ax)     # > 0: left of a -> b
         s1 = ux * (p1[:, 1] - ay) - uy * (p1[:, 0] - ax)
@@ -98,7 +104,7 @@ def segment_crossings(ends, prev, now):
         cy = p0[:, 1] + f * (p1[:, 1] - p0[:, 1])
         t = ((cx - ax) * ux + (cy - ay) * uy) / (ux * ux + uy * uy)
         hit = moved & (t >= 0.0) & (t < 1.0)
-        sign = np.where(side1, 1.0, -1.0)
+        sign = np.where(side1, flip, -flip)
         row = np.zeros(ok.sum())
         row[hit] = sign[hit]
         out[k, ok] = row
