@@ -10,16 +10,33 @@ def test_caches_are_dropped_when_any_source_changes_and_kept_otherwise(tmp_path)
     (tmp_path / "momentum.py").write_text("y = 2\n")
     cache = tmp_path / "__pycache__"
     cache.mkdir()
-    assert _drop_stale_caches(tmp_path)                   # no stamp yet: a fresh record
+    assert _drop_stale_caches(tmp_path, also=())                   # no stamp yet: a fresh record
     built = [cache / "momentum.f-1.py311.nbi", cache / "momentum.f-1.py311.1.nbc"]
     for f in built:
         f.write_bytes(b"compiled")
-    assert not _drop_stale_caches(tmp_path)               # same sources: kept
+    assert not _drop_stale_caches(tmp_path, also=())               # same sources: kept
     assert all(f.exists() for f in built)
     (tmp_path / "geometry.py").write_text("x = 3\n")      # only the inlined helper changed
-    assert _drop_stale_caches(tmp_path)
+    assert _drop_stale_caches(tmp_path, also=())
     assert not any(f.exists() for f in built)
-    assert not _drop_stale_caches(tmp_path)
+    assert not _drop_stale_caches(tmp_path, also=())
+
+
+def test_the_caches_of_kernels_elsewhere_that_inline_the_helpers_go_too(tmp_path):
+    """``simulation.checks`` inlines ``geometry.finite`` and ``speed`` and caches in its own
+    package: an edit of the helpers alone drops its build as well."""
+    sph, other = tmp_path / "sph", tmp_path / "simulation"
+    (sph / "__pycache__").mkdir(parents=True)
+    (other / "__pycache__").mkdir(parents=True)
+    (sph / "geometry.py").write_text("x = 1\n")
+    assert _drop_stale_caches(sph, also=(other,))
+    built = other / "__pycache__" / "checks.f-9.py311.1.nbc"
+    built.write_bytes(b"compiled")
+    assert not _drop_stale_caches(sph, also=(other,))     # same sources: kept
+    assert built.exists()
+    (sph / "geometry.py").write_text("x = 2\n")
+    assert _drop_stale_caches(sph, also=(other,))
+    assert not built.exists()
 
 
 _RUN = r"""

@@ -13,7 +13,8 @@ Numba caches a compiled function under the stamp of its own source file only, so
 that inlines a helper of another module (every kernel inlines ``geometry``) would load a
 stale build after an edit of that module alone (seen: a segmentation fault in the density
 sums). :func:`_drop_stale_caches` keeps a hash of the package's sources and removes its
-numba caches when it changes, before any kernel is compiled or loaded.
+numba caches when it changes, before any kernel is compiled or loaded, and those of the
+kernels elsewhere that inline its helpers (``simulation.checks``).
 """
 import hashlib
 import pathlib
@@ -21,10 +22,17 @@ import pathlib
 _STAMP = "sources.sha256"
 
 
-def _drop_stale_caches(root=pathlib.Path(__file__).resolve().parent):
-    """Remove the ``*.nbi``/``*.nbc`` files under ``root`` when the hash of its ``*.py``
-    files differs from the one recorded with them; record the new one. A read-only install
-    is left as it is."""
+#: packages outside this one whose compiled kernels inline its helpers (``simulation.checks``
+#: inlines ``geometry.finite`` and ``geometry.speed``): their caches go with these
+_INLINERS = ("simulation",)
+
+
+def _drop_stale_caches(root=pathlib.Path(__file__).resolve().parent,
+                       also=tuple(pathlib.Path(__file__).resolve().parent.parent / d
+                                  for d in _INLINERS)):
+    """Remove the ``*.nbi``/``*.nbc`` files under ``root`` and the directories ``also`` when
+    the hash of ``root``'s ``*.py`` files differs from the one recorded with them; record
+    the new one. A read-only install is left as it is."""
     h = hashlib.sha256()
     for f in sorted(root.rglob("*.py")):
         h.update(f.relative_to(root).as_posix().encode())
@@ -34,9 +42,10 @@ def _drop_stale_caches(root=pathlib.Path(__file__).resolve().parent):
     try:
         if stamp.is_file() and stamp.read_text().strip() == digest:
             return False
-        for pattern in ("*.nbi", "*.nbc"):
-            for f in root.rglob(pattern):
-                f.unlink(missing_ok=True)
+        for d in (root, *also):
+            for pattern in ("*.nbi", "*.nbc"):
+                for f in pathlib.Path(d).rglob(pattern):
+                    f.unlink(missing_ok=True)
         stamp.parent.mkdir(exist_ok=True)
         tmp = stamp.with_name(f"{_STAMP}.{digest[:8]}.part")
         tmp.write_text(digest + "\n")
