@@ -165,17 +165,21 @@ def dambreak_exact(x, t, ratio, h_left=1.0, x0=50.0):
     return stoker(x, t, h_left=h_left, h_right=ratio * h_left, x0=x0, g=G)
 
 
+def dambreak_error(scene, x, h, t, x0=50.0):
+    """The depth error of a dam break scene (h_l = 1 m behind x0, the second water region's
+    depth ahead, none: dry) relative to what the flow changed, sum |h - h_exact| /
+    sum |h_exact - h(0)| over x at t; with the exact (h, u) there."""
+    hs = [w.depth for w in scene.water]
+    ratio = float(hs[1]) if len(hs) > 1 else 0.0
+    he, ue = dambreak_exact(x, t, ratio, x0=x0)
+    h_init = np.where(x < x0, 1.0, ratio)
+    return float(np.abs(h - he).sum() / np.abs(he - h_init).sum()), he, ue
+
+
 def _check_dambreak(bound):
     def check(r, scene):
-        hs = [w.depth for w in scene.water]
-        ratio = float(hs[1]) if len(hs) > 1 else 0.0
-        t = r.times[-1]
-        x = r.grid_x
-        h = np.nan_to_num(r.grid_array("h")[-1])
-        he, ue = dambreak_exact(x, t, ratio)
-        h_init = np.where(x < 50.0, 1.0, ratio)
-        # the error relative to what the flow changed: sum |h - h_exact| / sum |h_exact - h(0)|
-        err = float(np.abs(h - he).sum() / np.abs(he - h_init).sum())
+        err, he, ue = dambreak_error(scene, r.grid_x, np.nan_to_num(r.grid_array("h")[-1]),
+                                     r.times[-1])
         u = _fluid_last(r, "u")
         u_bound = 2.0 * math.sqrt(G)                 # Ritter's front: every exact speed is below
         ok = err <= bound and np.abs(u).max() <= 1.05 * u_bound and _volume_drift(r) <= 1e-12

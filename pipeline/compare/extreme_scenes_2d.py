@@ -19,7 +19,7 @@ from ..exact.sloshing import (thacker_omega, thacker_planar_2d, thacker_shorelin
 from .extreme_scenes import (G, _check_long, _check_unchanged, _fluid_last, _last, _long,
                              _pool_bound_mixed,
                              _pool_bound_uniform, _scene, _solute_drift, _volume_drift,
-                             dambreak_exact, pool_exact, slope_velocity)
+                             dambreak_error, pool_exact, slope_velocity)
 
 
 # ---- helpers --------------------------------------------------------------------------
@@ -133,14 +133,8 @@ def _dambreak2(ratio, dx=0.1, t=1.5, cfl=None, name=None):
 
 def _check_dambreak2(bound):
     def check(r, scene):
-        hs = [w.depth for w in scene.water]
-        ratio = float(hs[1]) if len(hs) > 1 else 0.0
-        t = r.times[-1]
-        x = r.grid_x
-        h = _centre_row(r, scene)
-        he, ue = dambreak_exact(x, t, ratio, x0=DAM_X0)
-        h_init = np.where(x < DAM_X0, 1.0, ratio)
-        err = float(np.abs(h - he).sum() / np.abs(he - h_init).sum())
+        err, _, _ = dambreak_error(scene, r.grid_x, _centre_row(r, scene), r.times[-1],
+                                   x0=DAM_X0)
         speed = np.hypot(_fluid_last(r, "u"), _fluid_last(r, "v"))
         u_bound = 2.0 * math.sqrt(G)
         # the exact flow has v = 0: the mass-weighted rms of v within 1 % of sqrt(g h_l)
