@@ -382,7 +382,8 @@ def _dilate_max(grid, hmax, reach, spread, lane):
     cells). A pair loop searching 2 max(h_i, reach[cell of i]) around i finds every j with
     r < 2 max(h_i, h_j), without the domain-wide largest h.
 
-    On a line, one pass of ``_spread_line`` (O(cells) whatever k; ``lane`` is its queue).
+    On a line, one pass of ``_spread_line`` (O(cells) whatever k; ``spread`` and ``lane``
+    hold its queue).
     In a plane the box is spread by rows, then by columns (``spread`` holds the first
     pass), each source cell writing its 2 k + 1 neighbours along the axis (k is 3-4 cells
     for most, and the cells are walked in memory order): exact, because k grows with h,
@@ -390,7 +391,7 @@ def _dilate_max(grid, hmax, reach, spread, lane):
     along the column."""
     if grid.types[2].count == 1:
         def impl(grid, hmax, reach, spread, lane):
-            _spread_line(hmax, reach, lane, 0, 1, grid.shape[0], grid.cw)
+            _spread_line(hmax, reach, spread, lane, grid.shape[0], grid.cw)
         return impl
 
     def impl(grid, hmax, reach, spread, lane):
@@ -427,59 +428,36 @@ def _spread_max_impl(src, dst, nx, ny, cw, axis):
     return impl
 
 
-def _spread_line(src, dst, lane, first, stride, length, cw):
+def _spread_line(src, dst, vals, reach, length, cw):
     pass
 
 
 @overload(_spread_line, inline="always")
-def _spread_line_impl(src, dst, lane, first, stride, length, cw):
-    def impl(src, dst, lane, first, stride, length, cw):
-        """Along the line of cells first + t stride (t < length): dst = the largest src[t']
-        with |t - t'| <= k(src[t']), k(h) = ceil(2 h / cw) + 1 (0 where none), in two
-        sweeps (from the left, then from the right) of a monotone queue of the cells still
-        in reach, held in ``lane`` at the line's own cells: its values fall and its reaches
-        grow from front to back, because k grows with h (a larger value reaches farther,
-        so a newer larger one retires every smaller one before it)."""
+def _spread_line_impl(src, dst, vals, reach, length, cw):
+    def impl(src, dst, vals, reach, length, cw):
+        """On a line of cells: dst[t] = the largest src[t'] with |t - t'| <= k(src[t']),
+        k(h) = ceil(2 h / cw) + 1 (0 where none), in two sweeps (from the left, then from
+        the right) of a queue of the cells still in reach (their values in ``vals``, the
+        last position each reaches in ``reach``): its values fall and its reaches grow
+        from front to back, because k grows with h (a newer, larger value reaches farther
+        and retires every smaller one before it)."""
         for sweep in range(2):
             head = 0
-            tail = 0                 # queue = lane[first + (head..tail-1) stride]: positions
-            v_front = 0.0            # the front's value and last position in reach
-            e_front = -1
-            e_back = -1              # the back's last position in reach
+            tail = 0
             for u in range(length):
-                t = u if sweep == 0 else length - 1 - u
-                c = first + t * stride
+                c = u if sweep == 0 else length - 1 - u
                 v = src[c]
                 if v > 0.0:
                     e = u + int(math.ceil(2.0 * v / cw)) + 1
-                    popped = False
-                    ub = 0
-                    tb = 0
-                    while tail > head:
-                        ub = lane[first + (tail - 1) * stride]
-                        tb = ub if sweep == 0 else length - 1 - ub
-                        if src[first + tb * stride] > v:
-                            break
-                        tail -= 1    # smaller and reaching no farther: retired
-                        popped = True
-                    if popped and tail > head:
-                        e_back = ub + int(math.ceil(2.0 * src[first + tb * stride] / cw)) + 1
-                    if tail == head:
-                        lane[first + tail * stride] = u
+                    while tail > head and vals[tail - 1] <= v:
+                        tail -= 1            # no larger, and reaching no farther: retired
+                    if tail == head or e > reach[tail - 1]:
+                        vals[tail] = v
+                        reach[tail] = e
                         tail += 1
-                        v_front, e_front, e_back = v, e, e
-                    elif e > e_back:         # smaller than the back, but reaching farther
-                        lane[first + tail * stride] = u
-                        tail += 1
-                        e_back = e
-                while tail > head and e_front < u:
+                while tail > head and reach[head] < u:
                     head += 1
-                    if tail > head:
-                        uf = lane[first + head * stride]
-                        tf = uf if sweep == 0 else length - 1 - uf
-                        v_front = src[first + tf * stride]
-                        e_front = uf + int(math.ceil(2.0 * v_front / cw)) + 1
-                best = v_front if tail > head else 0.0
+                best = vals[head] if tail > head else 0.0
                 if sweep == 0 or best > dst[c]:
                     dst[c] = best
     return impl

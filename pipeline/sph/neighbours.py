@@ -17,8 +17,9 @@ Bundles (named tuples, which numba passes and caches as one argument):
     the grid and the list: each particle's cell, each cell's first slot and count in
     ``order`` (particle indices in cell order), its largest smoothing length and the
     largest smoothing length of any particle that can reach it (``cell_max_h``; ``spread``
-    is that pass's working row, ``lane`` its queue of cells on a line); ``blocks``: the bounds of the
-    pair-force loop's blocks of slots (``momentum.pair_blocks``), one block per thread of numba's pool.
+    is that pass's working row in a plane, and with ``lane`` its queue on a line);
+    ``blocks``: the bounds of the pair-force loop's blocks of slots (``momentum.pair_blocks``),
+    one block per thread of numba's pool.
 """
 from collections import namedtuple
 
