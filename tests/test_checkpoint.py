@@ -20,8 +20,8 @@ from pipeline.simulation import checkpoint as ck
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 #: what an interrupted run cannot repeat: the wall clock
-CLOCK = {"wall_s", "particle_steps_per_s", "wall_s_at_output", "resumed_from_step",
-         "checkpoints_taken"}
+CLOCK = {"wall_s", "particle_steps_per_s", "wall_s_at_output", "files_wall_s_at_output",
+         "resumed_from_step", "checkpoints_taken"}
 
 
 def _scene(name, case, *overrides):

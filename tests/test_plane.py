@@ -150,6 +150,35 @@ def test_thread_count_changes_nothing_beyond_round_off():
     np.testing.assert_allclose(out[0][1], out[1][1], rtol=1e-10)
 
 
+def test_a_run_uses_no_more_threads_than_its_caller_allows(monkeypatch):
+    """A sweep's task sets its share of the cores (``numba.set_num_threads``) before it
+    runs a scene: the step loop keeps to it above SERIAL_BELOW (it used to switch to the
+    process's whole pool, NUMBA_NUM_THREADS), uses one thread below, and gives the caller
+    back its setting."""
+    import pipeline.simulation.run as run_mod
+    from pipeline.simulation.run import Callback
+    from pipeline.simulation.schedules import IterationInterval
+
+    limit = numba.config.NUMBA_NUM_THREADS
+    if limit < 2:
+        pytest.skip("needs 2 numba threads")
+    scene = load_scene("scenarios/case5_dambreak.toml", "dry_bed",
+                       ["numerics.dx=0.5", "output.times=[0.2]"])
+    for serial_below, allowed, used in ((0, 1, 1), (0, limit, limit), (10 ** 9, limit, 1)):
+        monkeypatch.setattr(run_mod, "SERIAL_BELOW", serial_below)
+        seen = []
+        sim = Simulation(scene, progress=False)
+        sim.callbacks["threads"] = Callback(lambda s: seen.append(numba.get_num_threads()),
+                                            IterationInterval(1))
+        try:
+            numba.set_num_threads(allowed)
+            sim.run()
+            assert numba.get_num_threads() == allowed
+        finally:
+            numba.set_num_threads(limit)
+        assert len(seen) >= sim.step > 1 and set(seen) == {used}
+
+
 def test_2d_files_are_cf_clean_and_read_back(tmp_path, mound):
     scene, mem = mound
     paths = run_to_files(scene, tmp_path, progress=False)

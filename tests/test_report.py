@@ -99,7 +99,7 @@ def test_quick_summary_and_metrics(quick):
     assert set(tta["case"]) == {"5a dry-bed dam break (Ritter)"}
     assert list(tta["level"]) == [1e-2, 1e-3, 2e-4]
     assert set(tta["peer_version"]) <= {"Clawpack 5.14.0", "ANUGA 4.2.0"}
-    assert (tta["sph_wall"] == "to output time").all()
+    assert (tta["sph_wall"] == "solve time to output time").all()
 
 
 def test_reference_copy(quick):
@@ -166,9 +166,11 @@ def test_profiles_are_data():
 
 
 def test_each_output_time_is_charged_its_own_wall_time(tmp_path):
-    """run.json's wall_s_at_output, the grid file's wall_time and the records' wall_s
-    agree and grow with the output time; the whole run is wall_s_run. A run recorded
-    before the per-output clock falls back to the whole run, and says so."""
+    """run.json's wall_s_at_output and the grid file's wall_time agree and grow with the
+    output time; the records' wall_s is that less the time spent writing files on the way
+    (files_wall_s_at_output); the whole run is wall_s_run. A run recorded before the file
+    time is charged its files, one before the per-output clock its whole run, and each
+    says so."""
     import json
 
     import netCDF4
@@ -190,11 +192,24 @@ def test_each_output_time_is_charged_its_own_wall_time(tmp_path):
     np.testing.assert_array_equal(w, at)                  # t = 0, 25, 50, 100 s
     assert np.all(np.diff(w) > 0) and w[-1] <= summary["diagnostics"]["wall_s"]
     assert "wall_time" not in load_run(d).grid            # not a field
+    # the time in writing files before each output (the writers of the earlier outputs):
+    # none before the first, growing after; each record is charged the rest, as the
+    # peers' solve times are
+    files = summary["diagnostics"]["files_wall_s_at_output"]
+    assert files[0] == 0.0 and np.all(np.diff(files) > 0) and np.all(np.array(files) < at)
     recs = run_metrics(d)
     times = sorted(recs)
-    assert [recs[t]["wall_s"] for t in times] == at[1:]
+    np.testing.assert_allclose([recs[t]["wall_s"] for t in times],
+                               np.array(at[1:]) - np.array(files[1:]), rtol=0, atol=1e-15)
+    assert [recs[t]["wall_s_files"] for t in times] == files[1:]
     assert all(recs[t]["wall_s_run"] == summary["diagnostics"]["wall_s"] for t in times)
     assert {recs[t]["wall_s_source"] for t in times} == {"to output time"}
+    # a run recorded before the file time: charged its files
+    del summary["diagnostics"]["files_wall_s_at_output"]
+    (d / "run.json").write_text(json.dumps(summary))
+    mid = run_metrics(d)
+    assert [mid[t]["wall_s"] for t in times] == at[1:]
+    assert {mid[t]["wall_s_source"] for t in times} == {"to output time, files included"}
     # an old run: no wall_s_at_output in run.json, no wall_time in the grid file
     del summary["diagnostics"]["wall_s_at_output"]
     (d / "run.json").write_text(json.dumps(summary))

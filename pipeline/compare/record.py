@@ -21,15 +21,24 @@ def _length(p: dict) -> float:
 
 
 def wall_at_output(run: Run, i: int) -> dict:
-    """``wall_s``: the wall time the run took to reach output ``i`` (from the start of
-    ``Simulation.run``: relaxation and steps to that time), ``wall_s_source``: where it
-    comes from. A run made before the per-output clock was recorded is charged its whole
-    run (``wall_s_source = "whole run"``), an upper bound."""
+    """``wall_s``: the solve time the run took to reach output ``i``: from the start of
+    ``Simulation.run`` (relaxation and steps to that time) less the time spent writing
+    files on the way (run.json's ``files_wall_s_at_output``: the earlier outputs'
+    writers, checkpoints), which is how the finite-volume peers' ``wall_s`` is measured
+    (solve time only, ``data/reference/README.md``); ``wall_s_files``: that file time;
+    ``wall_s_source``: where ``wall_s`` comes from. A run made before the file time was
+    recorded is charged it (``"to output time, files included"``); one made before the
+    per-output clock, its whole run (``"whole run"``), an upper bound."""
     w = run.wall_time
     if w is not None and np.isfinite(w[i]):
-        return {"wall_s": float(w[i]), "wall_s_source": "to output time"}
+        f = run.files_wall_time
+        if f is not None and np.isfinite(f[i]):
+            return {"wall_s": float(w[i] - f[i]), "wall_s_files": float(f[i]),
+                    "wall_s_source": "to output time"}
+        return {"wall_s": float(w[i]), "wall_s_files": math.nan,
+                "wall_s_source": "to output time, files included"}
     total = (run.summary.get("diagnostics") or {}).get("wall_s")
-    return {"wall_s": total, "wall_s_source": "whole run"}
+    return {"wall_s": total, "wall_s_files": math.nan, "wall_s_source": "whole run"}
 
 
 def common_record(run: Run, i: int, t: float, exact) -> dict:

@@ -46,6 +46,16 @@ class Run:
         return None
 
     @property
+    def files_wall_time(self) -> np.ndarray | None:
+        """Of ``wall_time``, the seconds spent writing files before each output time
+        (run.json's ``files_wall_s_at_output``: the writers of the earlier outputs and
+        the checkpoints); None for runs made before it was recorded."""
+        f = (self.summary.get("diagnostics") or {}).get("files_wall_s_at_output")
+        if f is not None and len(f) == len(self.times):
+            return np.asarray(f, dtype=float)
+        return None
+
+    @property
     def parameters(self) -> dict:
         return self.summary.get("parameters", {})
 

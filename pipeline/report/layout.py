@@ -18,12 +18,17 @@ COLUMN_NOTES = {
     "dx": "initial particle spacing numerics.dx (m)",
     "n_particles": "fluid particles",
     "steps": "time steps of the whole run (all output times)",
-    "wall_s": "wall time of the run up to this output time (s): relaxation and steps from "
-              "the start, numba compilation excluded in sweeps and reports (run.json "
-              "wall_s_at_output); in a Runs table, the whole run",
-    "wall_s_run": "wall time of the whole run to its last output time (s), from run.json",
-    "wall_s_source": "'to output time', or 'whole run' for a run recorded before the "
-                     "per-output clock (then wall_s is the whole run, an upper bound)",
+    "wall_s": "solve time of the run up to this output time (s): relaxation and steps from "
+              "the start, less the time spent writing the earlier outputs' files (the "
+              "peers' wall_s is solve time too); numba compilation excluded in sweeps and "
+              "reports (run.json wall_s_at_output - files_wall_s_at_output); in a Runs "
+              "table, the whole run",
+    "wall_s_run": "wall time of the whole run to its last output time (s), from run.json, "
+                  "files included",
+    "wall_s_source": "'to output time'; 'to output time, files included' for a run "
+                     "recorded before the file time was; 'whole run' for one recorded "
+                     "before the per-output clock (then wall_s is the whole run, an upper "
+                     "bound)",
     "l1_h, l2_h, linf_h": "depth errors on the output grid: relative L1 sum|h-he|/sum he, "
                           "relative L2, Linf max|h-he| (m); dry grid points count as h = 0; "
                           "over the region the exact solution judges (the exact wetted "

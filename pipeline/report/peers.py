@@ -23,12 +23,14 @@ __all__ = ["PEER_MATCH", "PEERS_CSV", "copy_reference", "load_peers", "peer_case
 PROVENANCE = ("version", "machine", "date")
 
 #: How this project's wall times are charged (every page that puts a run against time).
-WALL_NOTE = ("Ours: the wall time from the start of the run to each output time "
-             "(run.json wall_s_at_output, also the grid file's wall_time): the initial "
-             "relaxation and every step to that time, numba compilation excluded (a sweep "
-             "or report loads the kernels in every worker first); a run recorded before "
-             "that is charged its whole run (wall_s_source = 'whole run'). One core of a "
-             "shared 2-core machine.")
+WALL_NOTE = ("Ours: the solve time from the start of the run to each output time "
+             "(run.json wall_s_at_output less files_wall_s_at_output, the time spent "
+             "writing the earlier outputs' files: the peers' wall_s is solve time only): "
+             "the initial relaxation and every step to that time, numba compilation "
+             "excluded (a sweep or report loads the kernels in every worker first); a run "
+             "recorded before that is charged its files (wall_s_source = 'to output time, "
+             "files included') or its whole run (wall_s_source = 'whole run'). One core of "
+             "a shared 2-core machine.")
 
 
 def _sweep_entries() -> list[dict]:
@@ -326,13 +328,15 @@ def case_trade(cdf: pd.DataFrame, levels=None) -> pd.DataFrame:
     src = ours["wall_s_source"].fillna("whole run") if "wall_s_source" in ours else \
         pd.Series(["whole run"] * len(ours))
     whole = int((src == "whole run").sum())
+    files = int((src == "to output time, files included").sum())
     rows.insert(1, "sph_case", f"{rec_name(cdf)}")
     rows.insert(2, "t", m["t"])
     rows.insert(3, "metric", m["metric"])
     rows["sph_runs"] = len(ours)
     rows["sph_dx_range"] = f"{ours['dx'].max():g} .. {ours['dx'].min():g} m"
-    rows["sph_wall"] = ("to output time" if whole == 0 else
-                        f"whole run for {whole} of {len(ours)} runs (recorded before "
+    rows["sph_wall"] = ("solve time to output time" if whole == files == 0 else
+                        f"files included for {files}, whole run for {whole} of "
+                        f"{len(ours)} runs (recorded before files_wall_s_at_output or "
                         "wall_s_at_output)")
     prov = m["peers"].assign(name=m["peers"].apply(_peer_name, axis=1)) \
         .drop_duplicates("name").set_index("name")

@@ -86,7 +86,7 @@ def trade_lines(sweep_heads, out_dir: pathlib.Path, log, note: str = "") -> list
     for _, r in tab.iterrows():
         sph = describe(r["sph_s"], r["sph_status"], r["sph_best_error"], r["sph_best_s"])
         peer = describe(r["peer_s"], r["peer_status"], r["peer_best_error"], r["peer_best_s"])
-        wall = "" if r["sph_wall"] == "to output time" else f" ({r['sph_wall']})"
+        wall = "" if r["sph_wall"] == "solve time to output time" else f" ({r['sph_wall']})"
         lines.append(f"| {r['case']} | {r['sph_case']}: {r['sph_runs']} runs, dx "
                      f"{r['sph_dx_range']}{wall} | {fmt(r['t'], 'g')} | {r['metric']} | "
                      f"{fmt(r['level'], 'g')} | {sph} | {r['peer']} ({r['peer_version']}) | "

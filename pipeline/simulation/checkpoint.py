@@ -38,10 +38,11 @@ STATE = "state.pkl"
 EVERY_S = 300.0
 
 
-def threads_in_use():
-    """numba's thread count for this process (the pool's size; a run may use fewer on a
-    small scene, the same way every time)."""
-    return int(numba.config.NUMBA_NUM_THREADS)
+def threads_in_use(sim=None):
+    """The numba threads a run may use: ``sim``'s (the caller's setting when its ``run``
+    began; a small scene uses one, the same way every time), or, before a run, the
+    calling thread's setting, which ``run`` will take."""
+    return int(sim.threads_allowed if sim is not None else numba.get_num_threads())
 
 
 class Checkpoints:
@@ -99,10 +100,11 @@ def save(sim, directory):
         writers[name] = w.checkpoint(tmp, name) if hasattr(w, "checkpoint") else w
     state = {
         "format": FORMAT, "version": __version__, "key": sim.scene.key(),
-        "threads": threads_in_use(),
+        "threads": threads_in_use(sim),
         "step": sim.step, "time": sim.time, "stop_index": sim.stop_index,
         "times": list(sim.times), "terms": list(sim.terms),
         "diagnostics": sim.diagnostics, "wall_elapsed": _time.perf_counter() - sim.wall0,
+        "files_wall": sim.files_wall,
         "model": sim.model, "splitting": sim.splitting,
         "callbacks": sim.callbacks, "writers": writers,
     }
@@ -155,6 +157,7 @@ def restore(sim, directory):
     for k in ("step", "time", "stop_index", "times", "terms", "diagnostics"):
         setattr(sim, k, state[k])
     sim.wall_elapsed = state["wall_elapsed"]
+    sim.files_wall = state.get("files_wall", 0.0)
     for name, w in sim.output_writers.items():
         saved = state["writers"].get(name)
         if hasattr(w, "restore"):

@@ -1,7 +1,7 @@
 """Diagnostics of a run, recorded by a callback at the output times: solute mass and
 water volume, the range of each concentration, capped smoothing lengths, particles split
 so far (in a plane), particle count, the open-boundary balance and its residual, and the
-wall time spent so far.
+wall time spent so far (and how much of it went into writing files).
 
     residual = M(t) - M(0) - (inflow - outflow) - diffusive exchange
                - released + decayed                                (round-off when kept)
@@ -46,6 +46,9 @@ class Diagnostics:
             d.setdefault("split_by_output", []).append(int(sim.splitting.count))
         d.setdefault("n_fluid", []).append(int(f.sum()))
         d.setdefault("wall_s_at_output", []).append(_time.perf_counter() - sim.wall0)
+        # of which in writing files (the writers of earlier outputs, checkpoints): the
+        # difference is the solve time, what the finite-volume peers' wall_s measures
+        d.setdefault("files_wall_s_at_output", []).append(float(getattr(sim, "files_wall", 0.0)))
         spill = spill_of(sim)
         if spill is not None:
             if first:                               # the solute before any release

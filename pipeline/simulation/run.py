@@ -82,6 +82,12 @@ class Simulation:
         self.stop_index = 0             # the output stop the loop is stepping towards
         self.resumed = False            # set by ``checkpoint.restore``
         self.wall_elapsed = 0.0         # wall time spent before a resume
+        #: the most numba threads a step may use (``run`` takes the caller's setting)
+        self.threads_allowed = numba.config.NUMBA_NUM_THREADS
+        self._threads_set = None        # what ``_use_threads`` last set
+        #: wall time spent in the output writers and checkpoints so far (files, not the
+        #: solution): the diagnostics record it at each output time beside the whole clock
+        self.files_wall = 0.0
 
     # ---- what the writers read -------------------------------------------------------
     def particle_record(self):
@@ -145,7 +151,12 @@ class Simulation:
         at = (self.step, self.time)
         if getattr(c, "_fired_at", None) != at:      # once per state, whatever fired it
             c._fired_at = at
-            c(self)
+            if any(c is w for w in self.output_writers.values()):
+                t0 = _time.perf_counter()
+                c(self)
+                self.files_wall += _time.perf_counter() - t0
+            else:
+                c(self)
 
     def _fire(self, start=False, end=False):
         if self.output_schedule.fires(self) or start or end:
@@ -217,9 +228,15 @@ class Simulation:
 
     def _use_threads(self):
         """Small scenes run on one thread: the start-up of a numba parallel region costs
-        more than the work of a few thousand particles (and much more on a busy machine)."""
-        numba.set_num_threads(1 if self.model.p.n < SERIAL_BELOW else numba.config.NUMBA_NUM_THREADS)
-        numba.set_parallel_chunksize(PARALLEL_CHUNK)
+        more than the work of a few thousand particles (and much more on a busy machine).
+        Larger ones use the threads the caller allowed when ``run`` began (a sweep's task
+        sets its share). Set only when the choice changes: setting it costs about 2.5 us,
+        a twentieth of a small scene's step."""
+        want = 1 if self.model.p.n < SERIAL_BELOW else self.threads_allowed
+        if want != self._threads_set:
+            numba.set_num_threads(want)
+            numba.set_parallel_chunksize(PARALLEL_CHUNK)
+            self._threads_set = want
 
     def run(self):
         """Step to the end time, firing callbacks and writers on their schedules; returns
@@ -227,6 +244,8 @@ class Simulation:
         status 'failed' (a SimulationError) or 'interrupted' their files keep what they
         had written."""
         threads = numba.get_num_threads()
+        self.threads_allowed = threads
+        self._threads_set = None
         try:
             self._run()
             self.status = "completed"
@@ -263,6 +282,7 @@ class Simulation:
 
     def _run(self):
         self.wall0 = _time.perf_counter() - self.wall_elapsed
+        self._use_threads()
         # a resumed run is between two steps: the step loop computes dt from the state
         dt = self.model.stable_dt(self.cfl) if self.resumed else self._start()
         m = self.model
@@ -293,7 +313,9 @@ class Simulation:
                     if bar is not None:
                         bar.update(step_dt)
                     if self.checkpoints is not None and self.checkpoints.due(self):
+                        t0 = _time.perf_counter()
                         self.checkpoints.save(self)     # after every callback of the step
+                        self.files_wall += _time.perf_counter() - t0
                 self.time = t_stop
                 self._fire(end=t_stop == stops[-1])
         finally:
