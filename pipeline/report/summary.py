@@ -72,13 +72,15 @@ def trade_lines(sweep_heads, out_dir: pathlib.Path, log, note: str = "") -> list
     link = write_table(tab, out_dir, "time_to_accuracy", log)
     lines += ["The wall time SPH needs to reach each error level of the peers' metric, "
               "interpolated log-log along the lower envelope of its resolution sweeps' "
-              "error against wall time (each run charged its wall time to the output time), "
+              "error against wall time (each run charged its solve time to the output time: "
+              "its wall time less the time spent writing the earlier outputs' files, "
+              "run.json's files_wall_s_at_output), "
               "the same on each peer scheme's stored table with the soonest named, and the "
               "ratio SPH / peer (> 1: SPH slower). '<=': already below the level at the "
               "cheapest run (the time is an upper bound, the ratio a bound). Peers: "
               "solve time on one core of a shared 2-core machine (their tables: version, "
-              "machine, date in the columns of the CSV); ours: one core of this shared "
-              f"2-core machine. [CSV]({link})", ""]
+              "machine, date in the columns of the CSV); ours: solve time on one core of "
+              f"this shared 2-core machine. [CSV]({link})", ""]
     if note:
         lines += [note, ""]
     lines += ["| case | SPH runs | t (s) | metric | level | SPH | best peer | peer | "
