@@ -8,7 +8,8 @@
   ``x``, ``value``), ``decay`` (1/s), ``limit`` (kg m-3, for exceedance)
 * :class:`Physics`      ``g``, ``rho_w``
 * :class:`Numerics`     ``dx``, ``cfl``, ``dt_initial``, ``h_factor``, ``h_max_factor``,
-  ``newton_tol``, ``artificial_viscosity``, ``max_steps``, ``relax_time``, ``diffusion``, ``split``
+  ``newton_tol``, ``artificial_viscosity``, ``max_steps``, ``relax_time``, ``diffusion``, ``split``,
+  ``well_balanced``
 * :class:`Output`       ``times``, ``grid_dx``, ``t_end``, ``interpolation``, ``receptor_dt``
 * :class:`OpenBoundary` what an open section imposes (time series); :class:`Boundaries`
 
@@ -238,6 +239,10 @@ class Numerics(_Model):
     #: in a plane, split a fluid particle into seven once its spacing sqrt(m / rho) exceeds
     #: ``split`` times the initial dx (Vacondio et al. 2012); 0: never. Ignored on a line.
     split: NonNegative = 1.5
+    #: the bed term: the paper's bed gradient at the particle ("point") or the bed in the
+    #: pressure's pair sum, a difference of the free surface between neighbours ("surface",
+    #: well-balanced over any bed: ``sph.bed``)
+    well_balanced: Literal["point", "surface"] = "point"
 
 
 GridMethod = Literal["shepard", "sharp", "summation", "blend"]

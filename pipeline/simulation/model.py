@@ -16,12 +16,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..scenario import evaluate
-from ..sph.bed import add_bed_slope
+from ..sph.bed import BED_FORMS, BED_POINT, add_bed_slope, add_bed_surface
 from ..sph.integrate import drift, kick, kick_with_friction, stable_dt
 from ..sph.kernels import laplacian_moment, lattice_sum
 from ..sph.line.bottom import bed_at_particles, bed_line
+from ..sph.line.bottom import cell_means as line_cell_means
 from ..sph.plane.bottom import bed_at_particles as bed_at_particles_plane
 from ..sph.plane.bottom import bed_plane
+from ..sph.plane.bottom import cell_means as plane_cell_means
 from ..sph.neighbours import make_cells, resize_cells
 from ..sph.momentum import NO_DISSIPATION, RIEMANN, VISCOSITY
 from ..sph.rates import pair_pass
@@ -82,6 +84,8 @@ class Model:
     warnings: list = field(default_factory=list)     # about the initial state, for run.json
     #: the pair dissipation, ``sph.momentum`` NO_DISSIPATION / VISCOSITY / RIEMANN
     dissipation: int = VISCOSITY
+    #: ``sph.bed.BED_FORMS[numerics.well_balanced]``
+    bed_form: int = BED_POINT
     newton_iterations: int = 0
     wall_reflections: int = 0
     speed_scale: float = 0.0      # the fastest wave the initial state can make (speed_scale)
@@ -203,7 +207,10 @@ class Model:
         self.newton_iterations = max(self.newton_iterations, it)
         if self.use_bed:
             (bed_at_particles if self.ndim == 1 else bed_at_particles_plane)(n, st, self.bottom)
-            add_bed_slope(n, st, sc.acc, self.g)
+            if self.bed_form == BED_POINT:
+                add_bed_slope(n, st, sc.acc, self.g)
+            else:
+                add_bed_surface(n, p.ng, st, sc, self.cells, self.rho_w)
         self.diffusion.rates(self)
 
     def half_kick(self, dt):
@@ -252,11 +259,16 @@ def _centred(lo, hi, margin, d):
 def _bottom(scene, h_b, dx_b):
     """Bottom particles over the domain and a margin: (sph bed bundle, bed values, n values)."""
     margin = 2.0 * h_b + 2 * dx_b
+    # the well-balanced bed term takes each bottom particle's cell mean (line.bottom.cell_means)
+    means = scene.numerics.well_balanced == "surface"
     x_min, x_max = (float(v) for v in scene.domain.x)
     nbx = int(np.ceil((x_max - x_min + 2 * margin) / dx_b)) + 1
     xb = x_min - margin + np.arange(nbx) * dx_b
     if scene.ndim == 1:
-        b_bp = np.asarray(evaluate(scene.bed.elevation, xb), float) * np.ones(nbx)
+        if means:
+            b_bp = line_cell_means(lambda x: evaluate(scene.bed.elevation, x), xb, dx_b)
+        else:
+            b_bp = np.asarray(evaluate(scene.bed.elevation, xb), float) * np.ones(nbx)
         n_bp = np.asarray(evaluate(scene.bed.manning_n, xb), float) * np.ones(nbx)
         return bed_line(xb[0], dx_b, h_b, b_bp, n_bp), b_bp, n_bp
     # in a plane the lattice is centred on the domain, so a scene symmetric about its
@@ -264,7 +276,10 @@ def _bottom(scene, h_b, dx_b):
     xb = _centred(x_min, x_max, margin, dx_b)
     yb = _centred(*(float(v) for v in scene.domain.y), margin, dx_b)
     gx, gy = np.meshgrid(xb, yb)
-    b_bp = np.asarray(evaluate(scene.bed.elevation, gx, gy), float) * np.ones(gx.shape)
+    if means:
+        b_bp = plane_cell_means(lambda x, y: evaluate(scene.bed.elevation, x, y), gx, gy, dx_b)
+    else:
+        b_bp = np.asarray(evaluate(scene.bed.elevation, gx, gy), float) * np.ones(gx.shape)
     n_bp = np.asarray(evaluate(scene.bed.manning_n, gx, gy), float) * np.ones(gx.shape)
     return bed_plane(xb[0], yb[0], dx_b, h_b, b_bp, n_bp), b_bp, n_bp
 
@@ -376,6 +391,7 @@ def build_model(scene):
         # the SPH Laplacian on the lattice diffuses as if Du were M Du (kernels.laplacian_moment)
         diffusion=Diffusion(num.diffusion, du / laplacian_moment(float(num.h_factor), dim), cap),
         lattice_sum=lattice_sum(float(num.h_factor), dim), dissipation=dissipation,
+        bed_form=BED_FORMS[num.well_balanced],
     )
     model.next_id = n
     model.warnings = notes

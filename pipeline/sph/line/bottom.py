@@ -117,3 +117,24 @@ def flat_bottom(b_bp, n_bp, dxb, hb):
         flat[k] = (lo == k - r and hi == k + r + 1 and np.ptp(b_bp[lo:hi]) == 0.0
                    and np.ptp(n_bp[lo:hi]) == 0.0)
     return flat
+
+
+#: sub-samples per bottom cell (per axis in a plane) of ``cell_means``
+CELL_SAMPLES = 16
+
+
+def cell_means(f, xb, dxb, k=CELL_SAMPLES):
+    """The mean of ``f`` (a function of x) over each bottom particle's cell
+    [x_bp - dxb/2, x_bp + dxb/2], by the midpoint rule on ``k`` sub-cells; exactly the
+    sampled value where the ``k`` samples agree (a flat stretch stays bit for bit flat).
+
+    Why (``numerics.well_balanced = "surface"``): the Shepard bed of point samples puts a step
+    in the bed half way between the two bottom particles on either side of it, wherever the
+    step is: a 1 m cliff at x = 5 seen from bottom particles at 4.94 and 5.04 is a cliff at
+    4.99, 0.01 m^2 more bed than declared, and a lake at rest over it settles 1e-3 m high in
+    a 10 m channel. Cell means hold the declared bed's volume (to the sub-cell)."""
+    xb = np.asarray(xb, float)
+    s = ((np.arange(k) + 0.5) / k - 0.5) * dxb
+    v = np.asarray(f(xb[:, None] + s[None, :]), float) * np.ones((xb.size, k))
+    same = np.ptp(v, axis=1) == 0.0
+    return np.where(same, v[:, 0], v.mean(axis=1))

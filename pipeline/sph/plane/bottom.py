@@ -124,3 +124,21 @@ def bed_plane(x0, y0, dxb, hb, b_bp, n_bp):
     n_bp = np.ascontiguousarray(n_bp, float)
     return BedPlane(float(x0), float(y0), float(dxb), float(hb), b_bp, n_bp,
                     flat_bottom(b_bp, n_bp, dxb, hb))
+
+
+#: sub-samples per axis of a bottom cell in ``cell_means``
+CELL_SAMPLES = 8
+
+
+def cell_means(f, gx, gy, dxb, k=CELL_SAMPLES):
+    """The mean of ``f`` (a function of x, y) over each bottom particle's square cell of
+    side ``dxb`` centred on (gx, gy), by the midpoint rule on k x k sub-cells; exactly the
+    sampled value where the samples agree (``line.bottom.cell_means`` says why)."""
+    gx = np.asarray(gx, float)
+    gy = np.asarray(gy, float)
+    s = ((np.arange(k) + 0.5) / k - 0.5) * dxb
+    sx, sy = np.meshgrid(s, s)
+    v = np.asarray(f(gx[..., None] + sx.ravel(), gy[..., None] + sy.ravel()), float)
+    v = v * np.ones(gx.shape + (k * k,))
+    same = np.ptp(v, axis=-1) == 0.0
+    return np.where(same, v[..., 0], v.mean(axis=-1))
