@@ -34,6 +34,14 @@ V_j = m_j / rho_j jumps there and that term pushes the water out of level (measu
 
 Costs one more pass over the neighbours (each particle sums its own, no pair symmetry:
 the bed part is not antisymmetric). Wall ghosts take the bed of the particle they mirror.
+
+Not the default (measured with it as the default, ``NUMBA_NUM_THREADS=1 pytest
+tests/test_extremes_matrix.py``): it passes the 2D lake at rest with a dry mound crest
+(5.0e-4 m/s at 20 s, the point form 1.9e-2) but fails rows the point form passes: Manning
+n = 0.1 and 1.0 on a slope, the 1e-5 m film down a 1 % slope, Thacker's basin in 1D and
+2D. The pair sum of b_j - b_i is not first-order corrected (the point gradient is, by
+L_i): where a neighbourhood is cut, at a film's ends and a moving shoreline, it sees less
+than the full slope (the likely cause; not measured).
 """
 from numba import njit, prange
 
