@@ -17,7 +17,10 @@ paper's 0.9 h_parent: 3.8 % at 0.05 m. More generations (a lower ``MASS_FLOOR``,
 split once a particle's depth falls 2.25x since it was made), other thresholds, a turned
 hexagon and a split in two along the flow were measured no better (issue 8: the numbers
 and what limits the centre line, the stretched daughters' kernel sum and the split
-interface standing at the dam, are in ``scenarios/dambreak_2d.toml``).
+interface standing at the dam, are in ``scenarios/dambreak_2d.toml``). A split along the
+principal axes of each particle's deformed cell, in two or four, generations unbounded (commit
+47b673d, reverted), reads 1.13 / 1.27 % at 0.05 m (t = 0.25 / 0.5 s) but refines the tip
+without bound and fails when the front meets a wall (the same file has the numbers).
 """
 import numpy as np
 
