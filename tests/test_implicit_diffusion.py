@@ -6,9 +6,10 @@ The judges, on the scenes of ``test_stiff_diffusion`` (the still half-and-half p
 line, the jittered 14 x 14 square in a plane):
 - the solve is the backward-Euler answer of the same operator: (I - dt L)^-1 C0 solved
   densely in extended precision (numpy's long double; a double solve is itself off by up
-  to eps beta), to 1e-12 + eps beta: the stop is max |r| <= 1e-12 max |C0| and
+  to eps beta), to cg_tol + eps beta: the stop is max |r| <= cg_tol max |C0| and
   ||A^-1||_inf <= 1, so the error is at most that, plus the round-off of a product with
-  A (entries up to beta = 2 dt max d_i: 1.7e6 on the pool at Du = 1e7);
+  A (entries up to beta = 2 dt max d_i: 1.7e6 on the pool at Du = 1e7); at the default
+  cg_tol (1e-8) and at 1e-12 (the solver itself);
 - against the explicit path and exp(t L) C0: the scheme's own first-order error. For a
   step of C (C0 = 1/2 + sum_k odd (2 / (k pi)) (+-1) cos(k pi x / L) on a pool of length
   L), each mode is multiplied by 1 / (1 + z_k) instead of exp(-z_k), z_k = dt Du (k pi / L)^2,
@@ -16,8 +17,10 @@ line, the jittered 14 x 14 square in a plane):
   resolved modes (k up to the particle count). E is the tolerance, plus the explicit
   path's own error against the exponential (bounded in test_stiff_diffusion);
 - solute mass to 1e-12 relative, C in [0, 1] to 1e-12 (and the raw solve, before
-  ``keep_bounds``, inside that range to 1e-12 too); the open sections (case 2 against
-  Ogata-Banks, the balance to round-off) are in test_stiff_diffusion, beside Chebyshev.
+  ``keep_range``, inside that range to the tolerance too); with open sections, what a
+  solve, converged or not, moves across them is the flux at its new C, to round-off;
+  the open sections (case 2 against Ogata-Banks, the balance to round-off) are in
+  test_stiff_diffusion, beside Chebyshev.
 """
 import numpy as np
 import pytest
@@ -25,6 +28,7 @@ from scipy.linalg import expm
 
 from test_stiff_diffusion import T, _pool, _run_pool, explicit_plane, plane_model
 
+from pipeline.scenario import load_scene
 from pipeline.simulation import Simulation
 from pipeline.simulation.diffusion import operator_matrix
 from pipeline.sph.ghosts import sync_ghost_field
@@ -65,11 +69,14 @@ def backward_euler(L, c0, dt=T):
     return x.astype(float)
 
 
-def _still_pool(du, t_end=T):
-    """The half-and-half pool run to ``t_end`` by the implicit scheme: (C of the fluid,
-    C0, L of the fluid, Simulation, solute mass at 0, the steps' dt)."""
+def _still_pool(du, t_end=T, cg_tol=None):
+    """The half-and-half pool run to ``t_end`` by the implicit scheme (``cg_tol``: the
+    solve's stop, None the default): (C of the fluid, C0, L of the fluid, Simulation,
+    solute mass at 0, the steps' dt)."""
     sim = Simulation(_pool(du, "implicit"), progress=False)
     m = sim.model
+    if cg_tol is not None:
+        m.diffusion.cg_tol = cg_tol
     m.update()
     f = m.fluid()
     c0 = m.p.conc[0, :m.p.n][f].copy()
@@ -82,19 +89,24 @@ def _still_pool(du, t_end=T):
     return m.p.conc[0, :m.p.n][f].copy(), c0, L, sim, mass0, dts
 
 
+TOLS = [None, 1e-12]         # the default stop, and the solver to round-off
+
+
 @pytest.fixture(scope="module")
 def pool():
-    return {du: _still_pool(du) for du in DUS}
+    return {(du, tol): _still_pool(du, cg_tol=tol) for du in DUS for tol in TOLS}
 
 
 # ----------------------------------------------------------------- a line: the still pool
 
+@pytest.mark.parametrize("tol", TOLS)
 @pytest.mark.parametrize("du", DUS)
-def test_pool_is_backward_euler_of_the_operator(pool, du):
-    c, c0, L, sim, mass0, dts = pool[du]
+def test_pool_is_backward_euler_of_the_operator(pool, du, tol):
+    c, c0, L, sim, mass0, dts = pool[du, tol]
     d = sim.model.diffusion
     assert dts == [T]                                 # one CFL step, 24 to 2.4e6 explicit ones
-    bound = 1e-12 + EPS * d.max_beta
+    assert d.cg_tol == (tol or 1e-8)
+    bound = d.cg_tol + EPS * d.max_beta
     assert np.abs(c - backward_euler(L, c0)).max() <= bound
     assert abs(sim.model.solute_mass()[0] - mass0) <= 1e-12 * mass0
     assert c.min() >= -1e-12 and c.max() <= 1.0 + 1e-12
@@ -109,7 +121,7 @@ def test_pool_against_the_exponential_and_the_explicit_path(pool, du):
     exp(T L) C0, and E plus the explicit scheme's own error against the explicit path
     (1e2 ... 1e5; at 1e7, 2.4 million explicit steps, the exponential is uniform to
     e^-1970 and stands for it)."""
-    c, c0, L, *_ = pool[du]
+    c, c0, L, *_ = pool[du, None]
     e = be_error_estimate(du, 50.0, c0.size)
     err = np.abs(c - expm(T * L) @ c0).max()
     assert err <= e
@@ -127,14 +139,15 @@ def test_pool_equilibrium_of_issue_8():
     exp(-dt lambda_1) = 3e-9), but a few CFL steps reach the same equilibrium: to 1 s (ten
     steps of 0.1 s) the modes fall by prod_steps (1 + z_k)^-1, and
     sum_k (2 / (k pi)) prod (1 + z_k)^-1 = 1e-16 bounds max |C - 1/2| (the equilibrium:
-    sum m C / sum m = 1/2), beside each solve's own 1e-12 + eps beta."""
+    sum m C / sum m = 1/2), beside each solve's own cg_tol + eps beta (the errors of
+    the solves add up at most: ||A^-1||_inf <= 1)."""
     c, c0, _, sim, mass0, dts = _still_pool(1e5, 1.0)
     k = np.arange(1, c0.size + 1, 2)
     lam = 1e5 * (k * np.pi / 50.0) ** 2
     decay = np.prod([1.0 / (1.0 + dt * lam) for dt in dts], axis=0)
     bound = float(np.sum(2.0 / (k * np.pi) * decay))
     assert len(dts) >= 10 and bound <= 1e-15
-    solves = len(dts) * (1e-12 + EPS * sim.model.diffusion.max_beta)
+    solves = len(dts) * (sim.model.diffusion.cg_tol + EPS * sim.model.diffusion.max_beta)
     assert np.abs(c - 0.5).max() <= bound + solves
     assert abs(sim.model.solute_mass()[0] - mass0) <= 1e-12 * mass0
     one, *_ = _still_pool(1e5)
@@ -161,44 +174,95 @@ def test_the_matrix_is_the_rate_with_wall_ghosts():
     assert np.abs(csr[:n] - rate[:n]).max() <= 1e-12 * np.abs(rate[:n]).max()
 
 
-def test_a_truncated_solve_keeps_the_mass():
-    """Five CG iterations, far from converged, move no solute: each update has zero mass
-    (the M-mean is taken out of the preconditioned residual). Without that projection
-    they would (Jacobi alone is not mass-neutral where the diagonal varies: the jittered
-    plane)."""
-    m = plane_model(1e5, "implicit")
+def _truncated(m, coarse, closed, iterations, dt=T, tol=1e-12):
+    """``iterations`` CG iterations of one step of ``dt`` on model ``m`` (its C left as it
+    was): (C after, C before, iterations done, final max |r| / max |C|, status)."""
     p = m.p
     n = p.n
     d = m.diffusion
-    d._assemble(m, 0, T)
-    chol = d._coarse(m, p.kind[:n] == 0, T)
-    assert chol.shape[0] > 1                          # the two-level preconditioner
+    d.coarse = coarse
+    d._assemble(m, 0, dt)
+    chol = d._coarse(m, p.kind[:n] == 0, dt)
+    assert (chol.shape[0] > 1) == (coarse > 0)        # the deflated, or Jacobi alone
     w = d.work
+    c = p.conc[0].copy()
+    out = cg_solve(n, p.kind, p.m, d.row, d.cols, d.vals, c, dt, tol, iterations, closed,
+                   w["y0"], w["y1"], w["y2"], w["yn"], w["ly1"], d.agg, chol,
+                   d.rc[:chol.shape[0]], d.tcap, d.tcnt, d.tcol, d.tval)
+    return (c, p.conc[0].copy()) + tuple(out)
+
+
+def test_a_truncated_solve_keeps_the_mass():
+    """Three CG iterations, far from converged, move no solute when the M-mean is taken
+    out of the start's coarse correction and of each preconditioned residual
+    (``closed``): to round-off, deflated (the default) or with Jacobi alone. Without
+    that, the deflated solve still keeps it to the round-off of its coarse solves (its
+    residuals have R M r = 0: no mass), about eps max |r0| / max |C| = 1e-16 x 6,000
+    here; Jacobi alone does not (Jacobi is not mass-neutral where the diagonal varies:
+    the jittered plane)."""
+    m = plane_model(1e5, "implicit")
+    p = m.p
+    n = p.n
     mass0 = float(p.m[:n] @ p.conc[0, :n])
-    for closed in (True, False):
-        c = p.conc[0].copy()
-        it, res, status = cg_solve(n, p.kind, p.m, d.row, d.cols, d.vals, c, T, 1e-12, 5,
-                                   closed, w["y0"], w["y1"], w["y2"], w["yn"], w["ly1"],
-                                   d.agg, chol, np.zeros(chol.shape[0]))
-        assert it == 5 and res > 1e-6 and status == 1
-        change = abs(float(p.m[:n] @ c[:n]) - mass0) / mass0
-        assert (change <= 1e-14) if closed else (change > 1e-6)
+    for coarse in (3.0, 0.0):
+        for closed in (True, False):
+            c, _, it, res, status = _truncated(m, coarse, closed, 3)
+            assert it == 3 and res > 1e-6 and status == 1
+            change = abs(float(p.m[:n] @ c[:n]) - mass0) / mass0
+            bound = 1e-15 if closed else (1e-12 if coarse else None)
+            assert (change <= bound) if bound else (change > 1e-6), (coarse, closed, change)
+
+
+def test_a_truncated_solve_across_open_sections_moves_their_flux():
+    """With open sections (case 2 at Du = 2000, its inflow of C = 1 and its outflow,
+    after 20 steps; a step of its CFL dt, Du dt / h^2 about 150), one deflated CG
+    iteration, far from converged, moves across them exactly the flux of its own
+    iterate: sum m (C - C_old) = dt sum_i m_i (L C)_i over the fluid (pairs inside the
+    fluid cancel: m_i a_ij is symmetric; what is left are the pairs with buffers), to
+    round-off of the solute mass, since sum m r = sum_a (R M r)_a = 0. Jacobi alone
+    misses it by sum m r."""
+    scene = load_scene("scenarios/case2_unit_step.toml", "du50",
+                       ["tracer.C.Du=2000.0", 'numerics.diffusion="implicit"'])
+    sim = Simulation(scene, progress=False)
+    for _ in range(20):
+        sim.advance(sim.model.stable_dt(scene.numerics.cfl))
+    m = sim.model
+    p = m.p
+    n = p.n
+    f = p.kind[:n] == 0
+    assert m.open and (p.kind[:n] > 0).any()
+    dt = m.stable_dt(scene.numerics.cfl)
+    mass = float(p.m[:n][f] @ p.conc[0, :n][f])
+    rate = np.zeros(p.capacity)
+    miss = {}
+    for coarse in (3.0, 0.0):
+        c, c_old, it, res, status = _truncated(m, coarse, False, 1, dt)
+        assert it == 1 and status == 1 and res > 1e-6
+        csr_rate(n, p.kind, m.diffusion.row, m.diffusion.cols, m.diffusion.vals, c, rate)
+        moved = float(p.m[:n][f] @ (c[:n][f] - c_old[:n][f]))
+        miss[coarse] = abs(moved - dt * float(p.m[:n][f] @ rate[:n][f])) / mass
+    assert miss[3.0] <= 1e-14 and miss[0.0] > 1e-6, miss
 
 
 # ----------------------------------------------------------------- a plane of particles
 
 def test_both_preconditioners_give_the_same_solve():
-    """Jacobi alone (``coarse = 0``) and Jacobi plus the aggregation coarse level (the
-    default) solve the same system to the same tolerance; in a plane the coarse level
-    takes fewer iterations (case 3: about 50 per step against 180)."""
+    """Jacobi alone (``coarse = 0``) and Jacobi deflated by the aggregates (the default)
+    solve the same system, at cg_tol = 1e-12, to the dense backward-Euler answer within
+    that plus eps beta; in a plane the deflated solve takes far fewer iterations (case 3:
+    about 20 per step against 130 at the default cg_tol)."""
     out = {}
     for coarse in (0.0, 3.0):
         m = plane_model(1e5, "implicit")
+        c_old = m.p.conc[0].copy()
+        L = operator_matrix(m, 0)
         m.diffusion.coarse = coarse
+        m.diffusion.cg_tol = 1e-12
         m.diffusion.after_step(m, T)
         out[coarse] = (m.p.conc[0].copy(), m.diffusion)
-    (c0, d0), (c3, d3) = out[0.0], out[3.0]
-    assert np.abs(c0 - c3).max() <= 2e-12 + 2 * EPS * d0.max_beta
+        bound = 1e-12 + EPS * m.diffusion.max_beta
+        assert np.abs(out[coarse][0] - backward_euler(L, c_old)).max() <= bound
+    (_, d0), (_, d3) = out[0.0], out[3.0]
     assert d0.unconverged == d3.unconverged == 0
     assert d3.iterations < d0.iterations
 
@@ -230,7 +294,7 @@ def test_plane_is_backward_euler_and_meets_the_explicit_path(du):
     m.diffusion.after_step(m, T)
     c = m.p.conc[0]
     assert m.diffusion.max_beta > 1.0                 # stiff: beyond forward Euler's reach
-    bound = 1e-12 + EPS * m.diffusion.max_beta
+    bound = m.diffusion.cg_tol + EPS * m.diffusion.max_beta
     assert np.abs(c - backward_euler(L, c0)).max() <= bound
     assert abs(float(m.p.m @ c) - mass0) <= 1e-12 * mass0
     assert c.min() >= -1e-12 and c.max() <= 1.0 + 1e-12 and m.diffusion.max_excursion <= bound

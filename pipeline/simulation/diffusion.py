@@ -28,15 +28,18 @@ every eigenvalue of dt L lies in [-beta, 0].
 
   solved by conjugate gradients (Hestenes and Stiefel 1952; Saad, Iterative Methods for
   Sparse Linear Systems, 2003, alg. 9.1) in the inner product sum_i m_i u_i v_i, in which
-  L is symmetric (m_i a_ij = m_j a_ji), from C_old, with Jacobi preconditioning plus a
-  coarse level on aggregates of ``coarse`` x h (``coarse = 0``: Jacobi alone), on the
-  operator gathered once per step into a sparse matrix (``sph.transport.diffusion_pairs``,
-  ``sph.implicit``); stopped at max_i |r_i| <= tol max_i |C_old,i| (max norm; ``tol`` as
-  above, 1e-12), which bounds the error in C by the same amount since I - dt L is an
-  M-matrix with ||(I - dt L)^-1||_inf <= 1. Unconditionally stable and L-stable (every
-  mode decays, the stiff ones to about 1 / (dt lambda) per step), no new extrema (the
-  inverse has no negative entries), mass kept to round-off at every iteration (the
-  preconditioned residual's M-mean is removed: ``sph.implicit``). First order in time:
+  L is symmetric (m_i a_ij = m_j a_ji), from C_old, with Jacobi preconditioning deflated
+  by aggregates of ``coarse`` x h (``coarse = 0``: Jacobi alone), on the operator
+  gathered once per step into a sparse matrix (``sph.transport.diffusion_pairs``,
+  ``sph.implicit``); stopped at max_i |r_i| <= cg_tol max_i |C_old,i| (max norm;
+  ``cg_tol`` = 1e-8), which bounds the error in C by the same amount since I - dt L is
+  an M-matrix with ||(I - dt L)^-1||_inf <= 1 (and the errors of N steps by N cg_tol
+  max |C|); then C is kept in the range of C_old and the buffers' values
+  (``sph.implicit.keep_range``, moving no mass). Unconditionally stable and L-stable
+  (every mode decays, the stiff ones to about 1 / (dt lambda) per step), no new extrema
+  (the inverse has no negative entries), mass kept to round-off at every iteration, and
+  with open sections exactly the flux of the new C moved across them (``sph.implicit``:
+  the deflated residual has no mass). First order in time:
   a mode of rate lambda is multiplied by 1 / (1 + dt lambda) instead of exp(-dt lambda),
   an error up to 0.2 of its amplitude where dt lambda is 1 to 4. So it is accurate where
   Du dt / h^2 >> 1 only for what it converges to, the equilibrium (the slow modes, with
@@ -45,19 +48,22 @@ every eigenvalue of dt L lies in [-beta, 0].
   transient of the resolved modes matters, use "explicit" (or "chebyshev", exact at
   frozen positions; case 6, Du dt / h^2 = 6: at 1 s backward Euler is 0.3 % off the
   exponential in L1, 0.7 % of max C). Cost: one neighbour pass to gather the matrix,
-  then one sparse product per CG iteration: in case 3 (beta = 1,700) 43 a step on
-  average over 200 s, 58 at most (180 with Jacobi alone), against 5 sqrt(beta) = 210
-  neighbour sums for Chebyshev; the run takes 2.7x the Du = 0 one (Chebyshev 35x;
-  bench/bench_stiff_diffusion.py). ``max_stages`` records the largest iteration count of
+  then one sparse product per CG iteration: in case 3 (beta = 1,700) 18.5 a step on
+  average over 200 s, 31 at most (41 and 58 to cg_tol = 1e-12 with the additive coarse
+  level used before; 180 with Jacobi alone), against 5 sqrt(beta) = 210 neighbour sums
+  for Chebyshev (bench/bench_stiff_diffusion.py for the wall times). ``max_stages`` records the largest iteration count of
   a step (+1, the first residual), ``iterations`` and ``solves`` the totals.
 
 With open sections, what a step's diffusion moves across them is accumulated in
 ``open.diffusive_exchange`` (pairs inside the fluid cancel), so the solute balance closes.
 """
+import math
+
 import numpy as np
 
 from ..sph.ghosts import sync_ghost_field
-from ..sph.implicit import cg_solve, cholesky, coarse_band, coarse_matrix, csr_compact
+from ..sph.implicit import (aggregate, cg_solve, cholesky, coarse_matrix, coarse_rows,
+                            csr_compact, data_range, keep_range)
 from ..sph.integrate import kick_scalar
 from ..sph.transport import (chebyshev_coefficients, chebyshev_stage, diffusion_pairs,
                              diffusion_rate, rkl2_coefficients, rkl2_stage, rkl2_stages)
@@ -73,21 +79,30 @@ class Diffusion:
     ``max_beta`` the largest diffusion number of a step (schemes applied after the step).
     The implicit scheme also counts ``iterations`` (CG iterations of all its solves),
     ``solves``, ``unconverged`` (solves stopped by the iteration cap), ``max_residual``
-    (the largest final max |r| / max |C_old|: tol, or the round-off floor where CG broke
-    down below it) and ``max_excursion`` (how far a solve's C
-    fell outside the range of C_old, below or above, before ``keep_bounds``; units of C)."""
+    (the largest final max |r| / max |C_old|: cg_tol, or the round-off floor where CG
+    broke down below it) and ``max_excursion`` (how far a solve's C fell outside the
+    range of C_old, below or above, before ``keep_range``; units of C)."""
 
-    def __init__(self, scheme, du, capacity, tol=1e-12, coarse=3.0, max_coarse=400):
+    def __init__(self, scheme, du, capacity, tol=1e-12, cg_tol=1e-8, coarse=3.0,
+                 max_coarse=400):
         if scheme not in SCHEMES:
             raise ValueError(f"unknown diffusion scheme {scheme!r}: one of {SCHEMES}")
         self.scheme = scheme
         self.du = np.asarray(du, float)
-        self.tol = float(tol)
+        self.tol = float(tol)             # the Chebyshev series' truncation
+        self.cg_tol = float(cg_tol)       # the implicit solve's stop (max |r| / max |C|)
         self.work = {k: np.zeros(capacity) for k in _WORK}
         self.row = np.zeros(capacity + 1, np.int64)       # the implicit scheme's matrix
         self.coarse = float(coarse)       # aggregate size / h (0: Jacobi alone)
         self.max_coarse = int(max_coarse)
         self.agg = np.full(capacity, -1, np.int64)
+        self.table = np.zeros(0, np.int64)   # aggregation scratch (cells -> aggregate)
+        self.tcap = 9                     # slots per row of T = S R^T
+        self.tcnt = np.zeros(capacity, np.int64)
+        self.tcol = np.zeros(0, np.int64)
+        self.tval = np.zeros(0)
+        self.ac = np.zeros(0)             # the band of A_c and its factor
+        self.rc = np.zeros(0)
         self.cols = np.zeros(0, np.int64)
         self.vals = np.zeros(0)
         self.cap = 16                     # slots per row of the one-pass gathering
@@ -109,6 +124,7 @@ class Diffusion:
         self.work = {k: np.zeros(capacity) for k in _WORK}
         self.row = np.zeros(capacity + 1, np.int64)
         self.agg = np.full(capacity, -1, np.int64)
+        self.tcnt = np.zeros(capacity, np.int64)
 
     def step_du(self):
         """The Du that limits the time step (0 when super-time-stepped)."""
@@ -234,8 +250,8 @@ class Diffusion:
 
     def cg_max_iterations(self, beta):
         """The iteration cap of a solve: twice the CG bound for the condition number
-        1 + beta, 2 ((sqrt(1 + beta) / 2) ln(2 / tol)), plus 50."""
-        return int(np.sqrt(1.0 + beta) * np.log(2.0 / self.tol)) + 50
+        1 + beta, 2 ((sqrt(1 + beta) / 2) ln(2 / cg_tol)), plus 50."""
+        return int(np.sqrt(1.0 + beta) * np.log(2.0 / self.cg_tol)) + 50
 
     def _assemble(self, model, k, dt):
         """Tracer k's operator at the current positions as a sparse matrix into ``row``,
@@ -265,36 +281,49 @@ class Diffusion:
         """The coarse level of the preconditioner: the fluid particles grouped into square
         aggregates of side ``coarse`` x the median h (larger where that makes more than
         ``max_coarse`` of them), numbered along the axis with fewer of them first (a
-        narrow band), in ``agg``; returns the band of the Cholesky factor of
-        A_c = R S R^T (``sph.implicit.coarse_matrix``), empty for Jacobi alone."""
+        narrow band; ``sph.implicit.aggregate``), in ``agg``; the rows of T = S R^T
+        (``sph.implicit.coarse_rows``) in ``tcnt``, ``tcol``, ``tval``; returns the band of
+        the Cholesky factor of A_c = R S R^T (``sph.implicit.coarse_matrix``), empty for
+        Jacobi alone."""
         p = model.p
         n = p.n
         if self.coarse <= 0.0 or not fluid.any():
             return np.zeros((0, 1))
-        x = p.state.x[:n][fluid].reshape(int(fluid.sum()), -1)
+        x = p.state.x[:n].reshape(n, -1)
         side = self.coarse * float(np.median(p.h[:n][fluid]))
         while True:
-            cell = np.floor((x - x.min(axis=0)) / side).astype(np.int64)
-            fast = int(np.argmin(cell.max(axis=0)))            # the shorter axis
-            key = cell[:, 0] if x.shape[1] == 1 else (
-                cell[:, 1 - fast] * (cell[:, fast].max() + 1) + cell[:, fast])
-            keys, inv = np.unique(key, return_inverse=True)
-            if keys.size <= self.max_coarse:
+            nc = aggregate(n, p.kind, x, side, self.table, self.agg)
+            if nc < 0:
+                self.table = np.zeros(int(1.25 * -nc) + 16, np.int64)
+                continue
+            if nc <= self.max_coarse:
                 break
-            side *= 1.05 * (keys.size / self.max_coarse) ** (1.0 / x.shape[1])
-        self.agg[:n] = -1
-        self.agg[:n][fluid] = inv
-        bw = coarse_band(n, p.kind, self.row, self.cols, self.agg)
-        ac = np.zeros((keys.size, bw + 1))
-        coarse_matrix(n, p.kind, p.m, self.row, self.cols, self.vals, dt, self.agg, ac)
+            side *= 1.05 * (nc / self.max_coarse) ** (1.0 / x.shape[1])
+        while True:
+            if self.tcol.size < n * self.tcap:
+                self.tcol = np.zeros(n * self.tcap, np.int64)
+                self.tval = np.zeros(n * self.tcap)
+            longest, bw = coarse_rows(n, p.kind, p.m, self.row, self.cols, self.vals, dt,
+                                      self.agg, self.tcap, self.tcnt, self.tcol, self.tval)
+            if longest <= self.tcap:
+                break
+            self.tcap = longest
+        size = nc * (bw + 1)
+        if self.ac.size < size:
+            self.ac = np.zeros(int(1.25 * size) + 16)
+        ac = self.ac[:size].reshape(nc, bw + 1)
+        coarse_matrix(n, p.kind, self.agg, self.tcap, self.tcnt, self.tcol, self.tval, ac)
         if not cholesky(ac):           # A_c is R S R^T, S SPD: only round-off could do it
             return np.zeros((0, 1))
+        if self.rc.size < nc:
+            self.rc = np.zeros(int(1.25 * nc) + 16)
         return ac
 
     def _implicit(self, model, k, dt, beta):
-        """C <- (I - dt L)^-1 C (backward Euler) by Jacobi-preconditioned CG
-        (``sph.implicit.cg_solve``) on the matrix of ``_assemble``, from C and to
-        max |r| <= tol max |C|; then ``keep_bounds`` (what it removes is at most that
+        """C <- (I - dt L)^-1 C (backward Euler) by CG (``sph.implicit.cg_solve``), Jacobi
+        deflated by the aggregates of ``_coarse``, on the matrix of ``_assemble``, from C and
+        to max |r| <= cg_tol max |C|; then C kept in the range of the data with the mass
+        the solve reached (``sph.implicit.keep_range``; what it removes is at most that
         tolerance: ``max_excursion``)."""
         p = model.p
         n = p.n
@@ -302,35 +331,34 @@ class Diffusion:
             return
         w = self.work
         c = p.conc[k]
-        fluid = p.kind[:n] == 0
-        fixed = p.kind[:n] > 0
-        cf = c[:n][fluid]
-        lo = min(cf.min(), c[:n][fixed].min()) if fixed.any() else cf.min()
-        hi = max(cf.max(), c[:n][fixed].max()) if fixed.any() else cf.max()
+        lo, hi, mass0 = data_range(n, p.kind, p.m, c)
         closed = not model.open
-        mass0 = float(np.dot(p.m[:n][fluid], cf)) if closed else None
-        chol = self._coarse(model, fluid, dt)
-        it, res, status = cg_solve(n, p.kind, p.m, self.row, self.cols, self.vals, c, dt, self.tol,
-                           self.cg_max_iterations(beta), closed, w["y0"], w["y1"], w["y2"],
-                           w["yn"], w["ly1"], self.agg, chol, np.zeros(chol.shape[0]))
+        chol = self._coarse(model, p.kind[:n] == 0, dt)
+        it, res, status = cg_solve(n, p.kind, p.m, self.row, self.cols, self.vals, c, dt,
+                                   self.cg_tol, self.cg_max_iterations(beta), closed,
+                                   w["y0"], w["y1"], w["y2"], w["yn"], w["ly1"], self.agg,
+                                   chol, self.rc[:chol.shape[0]], self.tcap, self.tcnt,
+                                   self.tcol, self.tval)
         self.iterations += it
         self.solves += 1
         self.max_stages = max(self.max_stages, it + 1)   # +1: the first residual
         self.max_residual = max(self.max_residual, res)
         if status == 1:
             self.unconverged += 1
-        new = c[:n][fluid]
-        self.max_excursion = max(self.max_excursion, lo - float(new.min()),
-                                 float(new.max()) - hi)
-        c[:n][fluid] = keep_bounds(new, p.m[:n][fluid], lo, hi, mass0)
+        # closed: the mass before (the solve keeps it); open: the mass the solve reached,
+        # the old one plus what crossed the sections at the new C (the deflated residual
+        # has no mass: sph.implicit); clipping moves none of it
+        out = keep_range(n, p.kind, p.m, c, lo, hi, mass0 if closed else math.nan)
+        self.max_excursion = max(self.max_excursion, out)
 
 
 def keep_bounds(c, m, lo, hi, mass=None):
     """The series' last 1e-12 (its truncation and round-off, which grows with the number
-    of terms) removed: C clipped to [lo, hi], the range of the data (exp(dt L) has no
-    negative entries, so the exact answer lies there), and then, where ``mass`` is given
-    (no open sections), sum m C restored to it by moving every C towards the bound on the
-    side of the defect in proportion to its room there, which keeps C inside [lo, hi]."""
+    of terms), or a solve's last tolerance, removed: C clipped to [lo, hi], the range of
+    the data (exp(dt L) and (I - dt L)^-1 have no negative entries, so the exact answer
+    lies there), and then, where ``mass`` is given, sum m C restored to it by moving every
+    C towards the bound on the side of the defect in proportion to its room there, which
+    keeps C inside [lo, hi] (a C with no room does not move)."""
     np.clip(c, lo, hi, out=c)
     if mass is None:
         return c
