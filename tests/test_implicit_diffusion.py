@@ -188,7 +188,8 @@ def _truncated(m, coarse, closed, iterations, dt=T, tol=1e-12):
     c = p.conc[0].copy()
     out = cg_solve(n, p.kind, p.m, d.row, d.cols, d.vals, c, dt, tol, iterations, closed,
                    w["y0"], w["y1"], w["y2"], w["yn"], w["ly1"], d.agg, chol,
-                   d.rc[:chol.shape[0]], d.tcap, d.tcnt, d.tcol, d.tval)
+                   d.rc[:chol.shape[0]], d.tcap, d.tcnt, d.tcol, d.tval, d.hrow, d.hidx,
+                   d.hval)
     return (c, p.conc[0].copy()) + tuple(out)
 
 

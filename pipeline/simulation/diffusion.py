@@ -51,8 +51,9 @@ every eigenvalue of dt L lies in [-beta, 0].
   then one sparse product per CG iteration: in case 3 (beta = 1,700) 18.5 a step on
   average over 200 s, 31 at most (41 and 58 to cg_tol = 1e-12 with the additive coarse
   level used before; 180 with Jacobi alone), against 5 sqrt(beta) = 210 neighbour sums
-  for Chebyshev (bench/bench_stiff_diffusion.py for the wall times). ``max_stages`` records the largest iteration count of
-  a step (+1, the first residual), ``iterations`` and ``solves`` the totals.
+  for Chebyshev (bench/bench_stiff_diffusion.py for the wall times). ``max_stages``
+  records the largest iteration count of a step (+1, the first residual),
+  ``iterations`` and ``solves`` the totals.
 
 With open sections, what a step's diffusion moves across them is accumulated in
 ``open.diffusive_exchange`` (pairs inside the fluid cancel), so the solute balance closes.
@@ -63,7 +64,7 @@ import numpy as np
 
 from ..sph.ghosts import sync_ghost_field
 from ..sph.implicit import (aggregate, cg_solve, cholesky, coarse_matrix, coarse_rows,
-                            csr_compact, data_range, keep_range)
+                            coarse_transpose, csr_compact, data_range, keep_range)
 from ..sph.integrate import kick_scalar
 from ..sph.transport import (chebyshev_coefficients, chebyshev_stage, diffusion_pairs,
                              diffusion_rate, rkl2_coefficients, rkl2_stage, rkl2_stages)
@@ -101,6 +102,9 @@ class Diffusion:
         self.tcnt = np.zeros(capacity, np.int64)
         self.tcol = np.zeros(0, np.int64)
         self.tval = np.zeros(0)
+        self.hrow = np.zeros(0, np.int64)  # T^T by aggregates
+        self.hidx = np.zeros(0, np.int64)
+        self.hval = np.zeros(0)
         self.ac = np.zeros(0)             # the band of A_c and its factor
         self.rc = np.zeros(0)
         self.cols = np.zeros(0, np.int64)
@@ -279,18 +283,19 @@ class Diffusion:
 
     def _coarse(self, model, fluid, dt):
         """The coarse level of the preconditioner: the fluid particles grouped into square
-        aggregates of side ``coarse`` x the median h (larger where that makes more than
+        aggregates of side ``coarse`` x the mean h (larger where that makes more than
         ``max_coarse`` of them), numbered along the axis with fewer of them first (a
         narrow band; ``sph.implicit.aggregate``), in ``agg``; the rows of T = S R^T
-        (``sph.implicit.coarse_rows``) in ``tcnt``, ``tcol``, ``tval``; returns the band of
-        the Cholesky factor of A_c = R S R^T (``sph.implicit.coarse_matrix``), empty for
-        Jacobi alone."""
+        (``sph.implicit.coarse_rows``) in ``tcnt``, ``tcol``, ``tval``, by aggregates
+        (``sph.implicit.coarse_transpose``) in ``hrow``, ``hidx``, ``hval``; returns the
+        band of the Cholesky factor of A_c = R S R^T (``sph.implicit.coarse_matrix``),
+        empty for Jacobi alone."""
         p = model.p
         n = p.n
         if self.coarse <= 0.0 or not fluid.any():
             return np.zeros((0, 1))
         x = p.state.x[:n].reshape(n, -1)
-        side = self.coarse * float(np.median(p.h[:n][fluid]))
+        side = self.coarse * float(np.mean(p.h[:n][fluid]))
         while True:
             nc = aggregate(n, p.kind, x, side, self.table, self.agg)
             if nc < 0:
@@ -313,6 +318,13 @@ class Diffusion:
             self.ac = np.zeros(int(1.25 * size) + 16)
         ac = self.ac[:size].reshape(nc, bw + 1)
         coarse_matrix(n, p.kind, self.agg, self.tcap, self.tcnt, self.tcol, self.tval, ac)
+        if self.hrow.size < nc + 1:
+            self.hrow = np.zeros(int(1.25 * nc) + 16, np.int64)
+        if self.hidx.size < self.tcol.size:
+            self.hidx = np.zeros(self.tcol.size, np.int64)
+            self.hval = np.zeros(self.tcol.size)
+        coarse_transpose(n, p.kind, self.tcap, self.tcnt, self.tcol, self.tval, nc, self.hrow,
+                         self.hidx, self.hval)
         if not cholesky(ac):           # A_c is R S R^T, S SPD: only round-off could do it
             return np.zeros((0, 1))
         if self.rc.size < nc:
@@ -338,7 +350,7 @@ class Diffusion:
                                    self.cg_tol, self.cg_max_iterations(beta), closed,
                                    w["y0"], w["y1"], w["y2"], w["yn"], w["ly1"], self.agg,
                                    chol, self.rc[:chol.shape[0]], self.tcap, self.tcnt,
-                                   self.tcol, self.tval)
+                                   self.tcol, self.tval, self.hrow, self.hidx, self.hval)
         self.iterations += it
         self.solves += 1
         self.max_stages = max(self.max_stages, it + 1)   # +1: the first residual

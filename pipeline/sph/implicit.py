@@ -37,8 +37,9 @@ most).
 
 Threads. The matrix products (``cg_apply``, ``csr_rate``) run in parallel; the O(n)
 vector updates and the sums of an iteration (``cg_update``, ``coarse_project``,
-``cg_direction``, the sum in ``cg_apply``) are serial: on a busy machine a parallel region costs more than their work at the sizes of
-the shipped scenes (case 3, 4,000 particles, 2 numba threads on a shared 2-core machine:
+``cg_direction``, the sum in ``cg_apply``) are serial: on a busy machine a parallel
+region costs more than their work at the sizes of the shipped scenes (case 3, 4,000
+particles, 2 numba threads on a shared 2-core machine:
 6.1x the Du = 0 run with them parallel; 1.7x to 5.2x serial, as the load varied; one
 thread: 2.8x), and serial sums give the same iterates whatever the thread count.
 
@@ -362,17 +363,44 @@ def coarse_start(n, kind, m, agg, tcap, tcnt, tcol, tval, chol, rc, closed, mt, 
 
 
 @njit(cache=True, nogil=True)
-def coarse_project(n, kind, m, r, agg, tcap, tcnt, tcol, tval, chol, rc, z):
-    """z <- (I - Q A) z, Q = R^T A_c^-1 R M: z minus its A-orthogonal projection on the
-    aggregates (R M A z = R S z = T^T z, S symmetric). Returns (sum m z, sum m r z,
-    sum m r) over the fluid."""
-    rc[:] = 0.0
+def coarse_transpose(n, kind, tcap, tcnt, tcol, tval, nc, hrow, hidx, hval):
+    """H = T^T by aggregates (``coarse_rows``' T): aggregate a's entries in
+    hrow[a] <= k < hrow[a + 1], particle ``hidx[k]``, value ``hval[k]`` = T_ia, in particle
+    order, so that R S z = T^T z is one gather per aggregate (summed in a register; a
+    scatter by the rows of T waits on each store to the aggregate it adds to). Returns
+    the number of entries."""
+    hrow[:nc + 1] = 0
+    for i in range(n):
+        if kind[i] == 0:
+            for k in range(i * tcap, i * tcap + tcnt[i]):
+                hrow[tcol[k] + 1] += 1
+    for a in range(nc):
+        hrow[a + 1] += hrow[a]
     for i in range(n):
         if kind[i] != 0:
             continue
-        zi = z[i]
         for k in range(i * tcap, i * tcap + tcnt[i]):
-            rc[tcol[k]] += tval[k] * zi
+            a = tcol[k]
+            slot = hrow[a]
+            hidx[slot] = i
+            hval[slot] = tval[k]
+            hrow[a] = slot + 1
+    for a in range(nc, 0, -1):       # hrow[a] holds the end of a now: back to the starts
+        hrow[a] = hrow[a - 1]
+    hrow[0] = 0
+    return hrow[nc]
+
+
+@njit(cache=True, nogil=True)
+def coarse_project(n, kind, m, r, agg, hrow, hidx, hval, chol, rc, z):
+    """z <- (I - Q A) z, Q = R^T A_c^-1 R M: z minus its A-orthogonal projection on the
+    aggregates (R M A z = R S z = T^T z, S symmetric: ``coarse_transpose``). Returns
+    (sum m z, sum m r z, sum m r) over the fluid."""
+    for a in range(rc.size):
+        s = 0.0
+        for k in range(hrow[a], hrow[a + 1]):
+            s += hval[k] * z[hidx[k]]
+        rc[a] = s
     band_solve(chol, rc)
     mz = 0.0
     mrz = 0.0
@@ -444,12 +472,13 @@ def keep_range(n, kind, m, c, lo, hi, mass):
 
 @njit(cache=True, nogil=True)
 def cg_solve(n, kind, m, row, cols, vals, conc, dt, tol, max_iter, closed, dinv, r, z, p, q,
-             agg, chol, rc, tcap, tcnt, tcol, tval):
+             agg, chol, rc, tcap, tcnt, tcol, tval, hrow, hidx, hval):
     """Solve (I - dt L) C = C_old in place in ``conc`` (fluid entries; buffers fixed) by
     preconditioned CG from x0 = C_old, L the operator as a sparse matrix
     (``transport.diffusion_pairs``). The preconditioner is Jacobi; where ``rc`` has
     entries (the aggregates ``agg``; ``chol`` the Cholesky factor of A_c, ``tcap .. tval``
-    the rows of T = S R^T: ``coarse_rows``) it is deflated by the aggregates (DEF2):
+    the rows of T = S R^T: ``coarse_rows``, ``hrow .. hval`` those of T^T:
+    ``coarse_transpose``) it is deflated by the aggregates (DEF2):
     the start is x0 + Q r0 and each Jacobi residual z becomes (I - Q A) z,
     Q = R^T A_c^-1 R M, so R M r = 0 at every iteration. Stops when
     max |r| <= tol max |C_old| (max over the active particles) or after ``max_iter``
@@ -486,7 +515,7 @@ def cg_solve(n, kind, m, row, cols, vals, conc, dt, tol, max_iter, closed, dinv,
         if rmax <= target:
             return 0, rmax / bnorm, 0
         cg_update(n, kind, m, 0.0, p, q, conc, r, dinv, z)       # z = dinv r
-        mz, mrz, mr = coarse_project(n, kind, m, r, agg, tcap, tcnt, tcol, tval, chol, rc, z)
+        mz, mrz, mr = coarse_project(n, kind, m, r, agg, hrow, hidx, hval, chol, rc, z)
     shift = mz / mt if closed else 0.0
     rz = mrz - shift * mr
     cg_direction(n, kind, z, shift, 0.0, p)
@@ -504,8 +533,7 @@ def cg_solve(n, kind, m, row, cols, vals, conc, dt, tol, max_iter, closed, dinv,
             status = 0
             break
         if coarse:
-            mz, mrz, mr = coarse_project(n, kind, m, r, agg, tcap, tcnt, tcol, tval, chol,
-                                         rc, z)
+            mz, mrz, mr = coarse_project(n, kind, m, r, agg, hrow, hidx, hval, chol, rc, z)
         shift = mz / mt if closed else 0.0
         rz_new = mrz - shift * mr
         beta = rz_new / rz
