@@ -13,6 +13,7 @@ with --case3, case 3 (dx = 10 m) to --case3-t with Du = 0, and Du = 1e5 by "impl
 (to --case3-chebyshev-t) "chebyshev".
 
     .venv/bin/python bench/bench_stiff_diffusion.py [--du 1e2,1e4,1e5,1e7] [--dambreak] [--case3]
+        [--case3-repeat N]
 
 The explicit run at Du = 1e7 is 2.4 million steps (about 2 min); --explicit-max 1e5 skips it.
 
@@ -37,11 +38,42 @@ Measured (2 cores shared with other jobs, load 7-10; one numba thread):
   (cProfile): CG 7.1 ms, the pair list of the operator 2.1 ms, the coarse level 1.4 ms,
   the flow's pair pass 2.9 ms, the bed 1.3 ms. A first guess from the last step's change
   left CG at 42.7 iterations a step (not kept);
-- pool and plane: "implicit" equals the dense backward-Euler solve (to 1e-12 + eps beta),
-  and differs from exp(t L) C0 by backward Euler's first-order error, 0.064 (1e2), 0.117
-  (1e4), 0.029 (1e5), 3.1e-4 (1e7) on the line, in 31-49 iterations (Chebyshev: 24-6,509
-  rate evaluations, exact to 1e-11): the scheme for the equilibrium of stiff diffusion,
-  not for its transient (tests/test_implicit_diffusion.py).
+- case 3 with CG deflated by the aggregates (DEF2; ``sph.implicit``) and stopped at
+  max |r| <= 1e-8 max |C| (``Diffusion.cg_tol``; it was 1e-12), 2 cores shared with two
+  other jobs (load 2.6-3.6), one thread, 2026-12-15:
+
+      NUMBA_NUM_THREADS=1 .venv/bin/python bench/bench_stiff_diffusion.py --du 1e5 \
+          --explicit-max 1e4 --explicit-2d-max 1e4 --case3 --case3-repeat 4 \
+          --case3-chebyshev-t 0
+
+  Du = 0 and Du = 1e5 alternately, least of 3 or 4: 2.34x (4.35 s and 10.15 s; CPU
+  2.83 s and 6.40 s, 2.26x), 2.67x and 2.09x as the load went from 2.5 to 4 (2.48x
+  before the transposed restriction). CG iterations 18.5 a step on average, 31 at most
+  (41 and 58 before), none stopped by the cap, no excursion beyond the range of C, the
+  solute balance within 1.5e-15 of the solute. Pairs of CLI runs (``pipeline run
+  scenarios/case3_disk.toml --case du0`` / ``--case du1e5``), least of 4 each,
+  alternately with b4a8b9d: Du = 1e5 6.90 s against Du = 0 2.91 s (2.37x); b4a8b9d
+  9.22 s against 2.94 s (3.14x); the CPU time of such runs (least of 4 each, load 2.8-3):
+  2.41x (8.31 s, 3.45 s), b4a8b9d 3.27x (11.56 s, 3.54 s). Per step (the step at 60 s,
+  least of 100): the operator's pair list 1.6-1.8 ms, the coarse level (aggregates,
+  T = S R^T and its transpose, A_c and its factor) 0.35 ms, CG 3.2 ms (20 iterations of
+  0.14 ms: the product 0.09 ms, the deflation 0.03 ms); before: 1.8, 1.0 and 6.3 ms (44
+  iterations). Against the 1e-12
+  stop of b4a8b9d, C at 200 s moves by 1.2e-10 of max C, the solute in the channel by
+  1e-10 of itself, and L1 of C against the walled exact (``pipeline compare``) from
+  0.9519468031091827 to 0.9519468031046242; at 20 s backward Euler itself is 3 % of max C
+  off the Chebyshev exponential. Kept out: aggregates of 2 h (15 iterations instead of
+  20 at the step at 60 s, 2 % faster: within the noise), a symmetric gathering of the
+  pairs (each fluid pair once: 1.31 ms against 1.67 ms, before the transpose it needs),
+  the pair test on r^2 before the square root (no gain), 32-bit columns (no gain);
+- pool and plane: "implicit" equals the dense backward-Euler solve (to cg_tol + eps beta;
+  to 1e-12 + eps beta at cg_tol = 1e-12), and differs from exp(t L) C0 by backward
+  Euler's first-order error, 0.064 (1e2), 0.117 (1e4), 0.029 (1e5), 3.1e-4 (1e7) on the
+  line, the same to the digits shown at cg_tol = 1e-8 and 1e-12 (min and max C move in
+  the ninth digit at 1e2), in 18-21 iterations (31-49 before deflation and the 1e-8 stop;
+  plane 20-38, was 37-65; Chebyshev: 24-6,509 rate evaluations, exact to 1e-11): the
+  scheme for the equilibrium of stiff diffusion, not for its transient
+  (tests/test_implicit_diffusion.py).
 """
 import argparse
 import os
@@ -177,36 +209,62 @@ def dambreak():
     print(f"max |C_chebyshev - C_rkl2| = {np.abs(np.interp(xc, xr, cr) - cc).max():.2e}")
 
 
-def case3(t_end, cheb_t_end):
+def case3(t_end, cheb_t_end, repeat=1):
     """Case 3 (4,000 particles, dx = 10 m) to ``t_end``: Du = 0, Du = 1e5 by the implicit
-    scheme and (to ``cheb_t_end``) by Chebyshev; wall time of the run (kernels compiled),
-    steps, rate evaluations (CG iterations or Chebyshev terms) per step, and the ratio of
-    the wall time per step to the Du = 0 run's."""
+    scheme and (to ``cheb_t_end``; 0: not run) by Chebyshev; wall time of the run
+    (kernels compiled; the least of ``repeat`` runs, Du = 0 and the implicit one
+    alternately; beside it the least CPU time of the process, which a busy machine
+    inflates less), steps, rate evaluations (CG iterations or Chebyshev terms) per step,
+    the ratio of the wall time per step to the Du = 0 run's, and for the implicit run the
+    range of C and the solute balance (what the fluid holds against what crossed the open
+    sections) relative to the initial solute."""
     from pipeline.scenario import load_scene
 
     print(f"\ncase 3, dx = 10 m, to t = {t_end:g} s (Chebyshev to {cheb_t_end:g} s), "
-          f"{os.environ.get('NUMBA_NUM_THREADS', 'all')} numba threads")
-    base = None
-    for case, scheme, t in (("du0", None, t_end), ("du1e5", "implicit", t_end),
-                            ("du1e5", "chebyshev", cheb_t_end)):
-        over = [f"output.times=[{t}]"] + ([f'numerics.diffusion="{scheme}"'] if scheme else [])
-        scene = load_scene("scenarios/case3_disk.toml", case, over)
-        t0 = time.perf_counter()
+          f"{os.environ.get('NUMBA_NUM_THREADS', 'all')} numba threads, least of {repeat}")
+    runs = [("du0", None, t_end), ("du1e5", "implicit", t_end)]
+    best = {}
+    for _ in range(repeat):
+        for case, scheme, t in runs:
+            over = [f"output.times=[{t}]"] + ([f'numerics.diffusion="{scheme}"'] if scheme else [])
+            scene = load_scene("scenarios/case3_disk.toml", case, over)
+            t0, c0 = time.perf_counter(), time.process_time()
+            sim = Simulation(scene, progress=False).run()
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+            if scheme not in best or wall < best[scheme][0]:
+                best[scheme] = (wall, sim, min(cpu, best.get(scheme, (0, 0, cpu))[2]))
+            else:
+                best[scheme] = best[scheme][:2] + (min(cpu, best[scheme][2]),)
+    if cheb_t_end > 0:
+        scene = load_scene("scenarios/case3_disk.toml", "du1e5", [
+            f"output.times=[{cheb_t_end}]", 'numerics.diffusion="chebyshev"'])
+        t0, c0 = time.perf_counter(), time.process_time()
         sim = Simulation(scene, progress=False).run()
-        wall = time.perf_counter() - t0
+        best["chebyshev"] = (time.perf_counter() - t0, sim, time.process_time() - c0)
+    base = cpu_base = None
+    for scheme, (wall, sim, cpu) in best.items():
         d = sim.diagnostics
         dif = sim.model.diffusion
         per = wall / d["steps"]
-        base = per if base is None else base
+        cpu_per = cpu / d["steps"]
+        if base is None:
+            base, cpu_base = per, cpu_per
         extra = ""
         if scheme == "implicit":
+            m0 = d["solute_mass"][0][0]
+            lo = min(c[0] for c in d["c_min"])
+            hi = max(c[0] for c in d["c_max"])
+            bal = max(abs(r[0]) for r in d["solute_balance_residual"]) / m0
             extra = (f", CG iterations/step {dif.iterations / max(dif.solves, 1):.1f} (max "
                      f"{dif.max_stages - 1}), unconverged {dif.unconverged}, "
-                     f"max excursion {dif.max_excursion:.1e}")
+                     f"max excursion {dif.max_excursion:.1e}, C in [{lo:.3g}, {hi:.3g}], "
+                     f"balance {bal:.1e} of the solute")
         elif scheme:
             extra = f", evaluations/step <= {d['rkl2_max_stages']}"
-        print(f"{case:>6} {scheme or '':>9}: wall {wall:7.1f} s, {d['steps']} steps, "
-              f"{1e3 * per:6.1f} ms/step, x{per / base:5.2f} per step{extra}", flush=True)
+        print(f"{'du0' if scheme is None else 'du1e5':>6} {scheme or '':>9}: "
+              f"wall {wall:7.2f} s (CPU {cpu:7.2f} s), {d['steps']} steps, {1e3 * per:6.2f} "
+              f"ms/step, x{per / base:5.2f} per step (CPU x{cpu_per / cpu_base:5.2f}){extra}",
+              flush=True)
 
 
 def main():
@@ -218,6 +276,7 @@ def main():
     ap.add_argument("--case3", action="store_true")
     ap.add_argument("--case3-t", type=float, default=200.0)
     ap.add_argument("--case3-chebyshev-t", type=float, default=200.0)
+    ap.add_argument("--case3-repeat", type=int, default=1)
     a = ap.parse_args()
     dus = [float(v) for v in a.du.split(",")]
     run_pool(1e2, "rkl2")              # compile (or load) the kernels outside the timings
@@ -229,7 +288,7 @@ def main():
     if a.dambreak:
         dambreak()
     if a.case3:
-        case3(a.case3_t, a.case3_chebyshev_t)
+        case3(a.case3_t, a.case3_chebyshev_t, a.case3_repeat)
 
 
 if __name__ == "__main__":
