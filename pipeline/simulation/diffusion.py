@@ -366,11 +366,11 @@ class Diffusion:
 
 def keep_bounds(c, m, lo, hi, mass=None):
     """The series' last 1e-12 (its truncation and round-off, which grows with the number
-    of terms), or a solve's last tolerance, removed: C clipped to [lo, hi], the range of
-    the data (exp(dt L) and (I - dt L)^-1 have no negative entries, so the exact answer
-    lies there), and then, where ``mass`` is given, sum m C restored to it by moving every
-    C towards the bound on the side of the defect in proportion to its room there, which
-    keeps C inside [lo, hi] (a C with no room does not move)."""
+    of terms) removed: C clipped to [lo, hi], the range of the data (exp(dt L) has no
+    negative entries, so the exact answer lies there), and then, where ``mass`` is given
+    (no open sections), sum m C restored to it by moving every C towards the bound on the
+    side of the defect in proportion to its room there, which keeps C inside [lo, hi]
+    (the implicit scheme's own, in numba: ``sph.implicit.keep_range``)."""
     np.clip(c, lo, hi, out=c)
     if mass is None:
         return c
