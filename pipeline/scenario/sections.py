@@ -242,7 +242,7 @@ class Numerics(_Model):
     #: the bed term: the paper's bed gradient at the particle ("point") or the bed in the
     #: pressure's pair sum, a difference of the free surface between neighbours ("surface",
     #: well-balanced over any bed: ``sph.bed``)
-    well_balanced: Literal["point", "surface"] = "point"
+    well_balanced: Literal["point", "surface", "corrected"] = "point"
 
 
 GridMethod = Literal["shepard", "sharp", "summation", "blend"]

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..scenario import evaluate
-from ..sph.bed import BED_FORMS, BED_POINT, add_bed_slope, add_bed_surface
+from ..sph.bed import BED_CORRECTED, BED_FORMS, BED_POINT, add_bed_slope, add_bed_surface
 from ..sph.integrate import drift, kick, kick_with_friction, stable_dt
 from ..sph.kernels import laplacian_moment, lattice_sum
 from ..sph.line.bottom import bed_at_particles, bed_line
@@ -210,7 +210,8 @@ class Model:
             if self.bed_form == BED_POINT:
                 add_bed_slope(n, st, sc.acc, self.g)
             else:
-                add_bed_surface(n, p.ng, st, sc, self.cells, self.rho_w)
+                add_bed_surface(n, p.ng, st, sc, self.cells, self.rho_w, self.g,
+                                self.bed_form == BED_CORRECTED)
         self.diffusion.rates(self)
 
     def half_kick(self, dt):
@@ -260,7 +261,7 @@ def _bottom(scene, h_b, dx_b):
     """Bottom particles over the domain and a margin: (sph bed bundle, bed values, n values)."""
     margin = 2.0 * h_b + 2 * dx_b
     # the well-balanced bed term takes each bottom particle's cell mean (line.bottom.cell_means)
-    means = scene.numerics.well_balanced == "surface"
+    means = scene.numerics.well_balanced != "point"
     x_min, x_max = (float(v) for v in scene.domain.x)
     nbx = int(np.ceil((x_max - x_min + 2 * margin) / dx_b)) + 1
     xb = x_min - margin + np.arange(nbx) * dx_b

@@ -43,7 +43,8 @@ n = 0.1 and 1.0 on a slope, the 1e-5 m film down a 1 % slope, Thacker's basin in
 L_i): where a neighbourhood is cut, at a film's ends and a moving shoreline, it sees less
 than the full slope (the likely cause; not measured).
 """
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.extending import overload
 
 from .geometry import add_to, axpy, distance, dot, gradient_norm, point, row_cells
 from .geometry import row_range, separation, unit, zero
@@ -53,7 +54,8 @@ from .neighbours import CellGrid
 #: ``numerics.well_balanced``
 BED_POINT = 0
 BED_SURFACE = 1
-BED_FORMS = {"point": BED_POINT, "surface": BED_SURFACE}
+BED_CORRECTED = 2
+BED_FORMS = {"point": BED_POINT, "surface": BED_SURFACE, "corrected": BED_CORRECTED}
 
 
 @njit(cache=True, nogil=True, parallel=True)
@@ -64,12 +66,64 @@ def add_bed_slope(n, p, acc, g):
         add_to(acc, i, -g, point(grad_b, i))
 
 
+def _moment_zero(x):
+    raise NotImplementedError
+
+
+def _moment_add(m, s, e, d):
+    raise NotImplementedError
+
+
+def _solve(m, a):
+    raise NotImplementedError
+
+
+@overload(_moment_zero, inline="always")
+def _moment_zero_impl(x):
+    """The zero pair moment: a float on a line, (m_xx, m_xy, m_yy) in a plane."""
+    if x.ndim == 1:
+        return lambda x: 0.0
+    return lambda x: (0.0, 0.0, 0.0)
+
+
+@overload(_moment_add, inline="always")
+def _moment_add_impl(m, s, e, d):
+    """m + s e (x) d for the symmetric e (x) d, e = d / |d|."""
+    if isinstance(m, types.BaseTuple):
+        return lambda m, s, e, d: (m[0] + s * e[0] * d[0], m[1] + s * e[0] * d[1],
+                                   m[2] + s * e[1] * d[1])
+    return lambda m, s, e, d: m + s * e * d
+
+
+@overload(_solve, inline="always")
+def _solve_impl(m, a):
+    """m^-1 a; a itself where m is not positive definite (no neighbours, or all on a line)."""
+    if isinstance(m, types.BaseTuple):
+        def impl(m, a):
+            det = m[0] * m[2] - m[1] * m[1]
+            if not (m[0] > 0.0 and det > 0.0):
+                return a
+            return ((m[2] * a[0] - m[1] * a[1]) / det, (m[0] * a[1] - m[1] * a[0]) / det)
+        return impl
+
+    def impl1(m, a):
+        if not m > 0.0:
+            return a
+        return a / m
+    return impl1
+
+
 @njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
-def add_bed_surface(n, ng, p, sc, cells, rho_w):
-    """a_i -= g sum_j V_j (b_j - b_i - d_i) K_ij (module docstring) for the fluid particles,
-    after ``rates.pair_pass`` (it reads the cell-order fields of that step: positions,
-    masses, densities, 1/h and pc = g / (2 rho_w beta), so g K_ij . e = dw_i pc_i + dw_j pc_j)
-    and ``bed_at_particles`` (b_i). Ghosts ``n..n+ng-1`` take their sources' bed first."""
+def add_bed_surface(n, ng, p, sc, cells, rho_w, g, corrected):
+    """The bed term of the surface form (module docstring) for the fluid particles, after
+    ``rates.pair_pass`` (it reads the cell-order fields of that step: positions, masses,
+    densities, 1/h and pc = g / (2 rho_w beta), so g K_ij . e = dw_i pc_i + dw_j pc_j)
+    and ``bed_at_particles`` (b_i). Ghosts ``n..n+ng-1`` take their sources' bed first.
+
+    ``corrected`` false: a_i -= g sum_j V_j (b_j - b_i - d_i) K_ij. True: the bed term that
+    makes pressure + bed = -g M_i^-1 sum_j V_j (eta_j - eta_i) K_ij (M_i the pair moment),
+    i.e. a_i += M_i^-1 A_i - P_i with A_i = -g sum_j V_j (eta_j - eta_i) K_ij and the
+    pressure P_i = -g sum_j V_j d_j K_ij."""
     b = p.b
     src = sc.src
     for k in range(n, n + ng):
@@ -91,6 +145,7 @@ def add_bed_surface(n, ng, p, sc, cells, rho_w):
     cw = cells.grid.cw
     shape = cells.grid.shape
     inv_rw = 1.0 / rho_w
+    inv_g = 1.0 / g
     for ii in prange(n + ng):
         if not fluid_s[ii]:
             continue
@@ -100,8 +155,10 @@ def add_bed_surface(n, ng, p, sc, cells, rho_w):
         inv_hi = ihs[ii]
         ai = gradient_norm(x, inv_hi)
         pci = pcs[ii]
-        ci = b[i] + rhos[ii] * inv_rw            # b_i + d_i
-        a = zero(x)
+        ci = b[i] + rhos[ii] * inv_rw            # eta_i = b_i + d_i
+        a = zero(x)                              # -g sum V_j (eta_j - eta_i) K_ij
+        ap = zero(x)                             # -g sum V_j d_j K_ij (the pressure)
+        mom = _moment_zero(x)                    # g M_i
         radius = 2.0 * max(1.0 / inv_hi, reach[cell_of[i]])
         r0, r1 = row_range(grid, pi, radius)
         for row in range(r0, r1 + 1):
@@ -118,5 +175,13 @@ def add_bed_surface(n, ng, p, sc, cells, rho_w):
                     continue
                 r = distance(d)
                 f = dw_shape(r * inv_hi) * ai * pci + dw_shape(r * ihj) * gradient_norm(x, ihj) * pcs[jj]
-                a = axpy(a, -mj * rho_w / rhos[jj] * (b[order[jj]] - ci) * f, unit(d, r))
-        add_to(acc, i, 1.0, a)
+                s = mj * rho_w / rhos[jj] * f      # g V_j K_ij . e
+                e = unit(d, r)
+                dj = rhos[jj] * inv_rw
+                a = axpy(a, -s * (b[order[jj]] + dj - ci), e)
+                ap = axpy(ap, -s * dj, e)
+                if corrected:
+                    mom = _moment_add(mom, -s * inv_g, e, d)
+        if corrected:
+            a = _solve(mom, a)
+        add_to(acc, i, 1.0, axpy(a, -1.0, ap))
