@@ -46,10 +46,8 @@ def test_lake_at_rest_over_bump_100_crossings():
     assert eta.max() - eta.min() < 5e-3   # surface flat to a few mm (O(h^2) of the bump)
 
 
-def test_lake_at_rest_without_relaxation_is_the_weak_point():
-    """Without the relaxation the transient of the plain equations exceeds 1e-3 m/s:
-    this documents why the shipped scene relaxes first (see README)."""
-    scene = load_scene("scenarios/lake_at_rest.toml", "bump", ["relax_time=0.0"])
+def _plain_start_umax(*over):
+    scene = load_scene("scenarios/lake_at_rest.toml", "bump", ["relax_time=0.0", *over])
     sim = Simulation(scene, progress=False)
     m = sim.model
     m.update()
@@ -57,7 +55,16 @@ def test_lake_at_rest_without_relaxation_is_the_weak_point():
     while sim.time < 10.0:
         sim.advance(m.stable_dt(scene.numerics.cfl))
         umax = max(umax, float(np.abs(m.p.v[: m.p.n]).max()))
-    assert umax > 1e-3
+    return umax
+
+
+def test_lake_at_rest_without_relaxation_is_the_weak_point():
+    """With the paper's point bed gradient and without the relaxation the transient of the
+    plain equations exceeds 1e-3 m/s: this documents why the shipped scene relaxes first
+    (see README). The default, well-balanced bed term (``sph.bed``, "corrected") stays
+    below it over 10 s from the plain start (measured 5.9e-4 m/s)."""
+    assert _plain_start_umax("well_balanced=point") > 1e-3
+    assert _plain_start_umax() < 1e-3
 
 
 def _bed(x, dxb=0.5, hb=0.65):

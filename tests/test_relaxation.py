@@ -4,14 +4,15 @@ the declared volume.
 
 Over a 1 m cliff in the bed (1D, dx = 0.1 m, surface 2 m, the cliff on a cell edge so the
 lattice's volume is the exact 15 m^2): with the paper's bed gradient (``numerics.
-well_balanced = "point"``, the default) the relaxed state is still to round-off and keeps
-the volume, but it is not level (d + b in 1.9396-2.0368 m next to the cliff, measured): the
+well_balanced = "point"``) the relaxed state is still to round-off and keeps the volume,
+but it is not level (d + b in 1.9396-2.0368 m next to the cliff, measured): the
 equilibrium of the variational pressure and the bottom particles' bed gradient, sampled by
 2-3 particles across the cliff, is not a level surface (see the module docstring of
-``relaxation``). With the well-balanced bed term (``"surface"``, ``sph.bed``) the relaxed
-surface is the declared one to 5.6e-4 m (more in ``tests/test_wellbalanced.py``). In 2D
-the kinetic damping does not reach the equilibrium of still water in a basin rotated 30
-degrees to the lattice (residual accelerations 0.03 m/s^2 after 20 s): also a strict xfail.
+``relaxation``). With the well-balanced bed term (``"corrected"``, the default, or
+``"surface"``; ``sph.bed``) the relaxed surface is the declared one to 5.6e-4 m (more in
+``tests/test_wellbalanced.py``). In 2D the kinetic damping does not reach the equilibrium
+of still water in a basin rotated 30 degrees to the lattice (residual accelerations
+0.03 m/s^2 after 20 s): also a strict xfail.
 """
 import sys
 from pathlib import Path
@@ -29,9 +30,13 @@ VOLUME = 10.0 * SURFACE - 5.0 * 1.0      # exact: a 1 m cliff at x = 5 in a 10 m
 
 def _cliff(relax=20.0, tracer=None, bed="where(x > 5.0, 1.0, 0.0)", times=(20.0,),
            form="point"):
+    """The cliff scene with bed form ``form`` (None: the default)."""
+    num = {"dx": 0.1, "relax_time": relax}
+    if form is not None:
+        num["well_balanced"] = form
     spec = {"name": "cliff", "domain": {"x": [0.0, 10.0]}, "bed": {"elevation": bed},
             "water": [{"x": [0.0, 10.0], "surface": SURFACE}],
-            "numerics": {"dx": 0.1, "relax_time": relax, "well_balanced": form},
+            "numerics": num,
             "output": {"times": list(times), "grid_dx": 0.1}}
     if tracer:
         spec["tracer"] = tracer
@@ -80,16 +85,19 @@ def test_relaxed_lake_over_a_cliff_keeps_the_declared_volume(cliff):
 
 
 def test_relaxed_lake_over_a_cliff_keeps_the_declared_surface():
-    """With the well-balanced bed term the relaxed d + b is the declared 2 m to 1e-3 m
-    (measured 5.6e-4 m). With the point gradient, the default, it is 1.9396-2.0368 m
+    """With the default, well-balanced bed term (``"corrected"``) the relaxed d + b is the
+    declared 2 m to 1e-3 m (measured 5.6e-4 m; ``"surface"`` likewise). With the paper's
+    point gradient it is 1.9396-2.0368 m
     (``test_relaxed_lake_over_a_cliff_point_form_is_not_level``)."""
+    assert surface_error(_relaxed(_cliff(form=None)).model) <= 1e-3
     assert surface_error(_relaxed(_cliff(form="surface")).model) <= 1e-3
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "the point form's equilibrium over the cliff is not level: d + b in 1.9396-2.0368 m "
     "(the pair forces sample a bed gradient that changes over 2-3 particles); the "
-    "well-balanced form (numerics.well_balanced = 'surface') is level to 5.6e-4 m"))
+    "well-balanced forms (numerics.well_balanced = 'corrected', the default, or "
+    "'surface') are level to 5.6e-4 m"))
 def test_relaxed_lake_over_a_cliff_point_form_is_not_level(cliff):
     assert surface_error(cliff.model) <= 1e-3
 

@@ -123,3 +123,85 @@ def test_flat_bed_in_a_bed_scene_is_the_declared_surface():
     _run(sim, 0.3)
     np.testing.assert_allclose(sim.model.p.x[: sim.model.p.n][interior], x0[interior],
                                rtol=0, atol=1e-12)
+
+
+# ---- the corrected form (numerics.well_balanced = "corrected") ------------------------
+def test_corrected_form_is_the_renormalised_surface_difference():
+    """On the disordered particles of the identity above, the corrected form's acceleration
+    without viscosity is M_i^-1 (-g sum_j V_j (eta_j - eta_i) K_ij), with the pair moment
+    M_i = sum_j V_j K_ij (x_j - x_i), computed here independently (to 1e-9 relative), so it
+    is still for any level surface and exact for any linear one."""
+    sim = Simulation(_cliff("corrected", artificial_viscosity=False), progress=False)
+    m = sim.model
+    p = m.p
+    n = p.n
+    rng = np.random.default_rng(1)
+    p.x[:n] += rng.uniform(-0.03, 0.03, n)
+    p.rho0[:n] *= rng.uniform(0.9, 1.1, n)
+    m.update()
+    x, rho, h, beta, b = (a[:n] for a in (p.x, p.rho, p.h, p.beta, p.b))
+    g, rw = m.g, m.rho_w
+    eta = rho / rw + b
+    vol = p.m[:n] / rho
+    for i in range(20, 80):
+        r = x[i] - x
+        j = (r != 0.0) & (np.abs(r) < 2.0 * np.maximum(h[i], h))
+        k = 0.5 * (_dw(r[j], h[i]) / beta[i] + _dw(r[j], h[j]) / beta[j])
+        moment = np.sum(vol[j] * k * (x[j] - x[i]))
+        a = -g * np.sum(vol[j] * (eta[j] - eta[i]) * k) / moment
+        assert p.acc[i] == pytest.approx(a, rel=1e-9, abs=1e-9 * g)
+
+
+def _slope_acceleration(form, dim):
+    """a_x / (g S) and a_y / (g S) at t = 0 of uniform water 1 m deep on the extremes
+    matrix's uniform slope S = 1e-3 (1000 m at dx = 5 m; in 2D a 20 m channel), at the
+    particles more than 50 m from the end walls (exact: 1 and 0, no pressure gradient)."""
+    from pipeline.compare import extreme_scenes as X
+    from pipeline.compare import extreme_scenes_2d as X2
+
+    d = X._slope(0.0, 1.0) if dim == 1 else X2._slope2(0.0, 1.0)
+    d["numerics"] = {**d["numerics"], "well_balanced": form}
+    m = Simulation(Scene.model_validate(d), progress=False).model
+    m.update()
+    n = m.p.n
+    x = m.p.x[:n] if dim == 1 else m.p.x[:n, 0]
+    inner = (x > 50.0) & (x < 950.0)
+    acc = m.p.acc[:n].reshape(n, -1)[inner] / (m.g * X.SLOPE)
+    return acc[:, 0], (acc[:, 1] if dim == 2 else np.zeros(1))
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+def test_corrected_form_gives_the_exact_slope_force(dim):
+    """Uniform water on a uniform slope: the corrected form gives a = g S to round-off at
+    every particle away from the end walls (the uncorrected surface form: 1.003466 in 1D,
+    0.999757 on the 2D lattice; its pair sum of bed differences is not first-order consistent,
+    which is what made it fail the matrix's slope rows, bound 1e-3 on u(t); the point form
+    1.000029, the pressure's residual on the lattice)."""
+    ax, ay = _slope_acceleration("corrected", dim)
+    np.testing.assert_allclose(ax, 1.0, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ay, 0.0, rtol=0, atol=1e-9)
+    if dim == 1:
+        ax_s, _ = _slope_acceleration("surface", dim)
+        assert np.max(np.abs(ax_s - 1.0)) > 1e-3
+
+
+def test_corrected_lake_over_a_cliff_from_a_plain_start():
+    """As ``test_lake_over_a_cliff_from_a_plain_start`` with the corrected form: below the
+    1e-3 m/s bound at 20 s and level to 1e-3 m (measured surface 6.0e-4 m off)."""
+    sim = Simulation(_cliff("corrected"), progress=False)
+    _, u_end = _run(sim, 20.0)
+    assert u_end < 1e-3
+    assert surface_error(sim.model) < 1e-3
+
+
+def test_corrected_relaxed_lake_over_a_cliff_is_level_and_still():
+    """Relaxed 20 s with the corrected form: d + b within 1e-3 m of the declared 2 m
+    (measured 5.6e-4 m, 1.9994-2.0000 m), the exact 15 m^2 of water, and 20 s of free run
+    below 1e-4 m/s (measured 1.5e-5)."""
+    sim = Simulation(_cliff("corrected", relax=20.0), progress=False)
+    sim.relax(20.0)
+    sim.model.update()
+    assert surface_error(sim.model) <= 1e-3
+    assert sim.model.water_volume() == pytest.approx(15.0, rel=1e-13)
+    umax, _ = _run(sim, 20.0)
+    assert umax < 1e-4

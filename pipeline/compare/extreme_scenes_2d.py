@@ -385,8 +385,9 @@ def rows_2d(Row):
             "measured 1.0 dx, 1.1 dx at 0.05) at T/4 ... T"),
         Row("2D wetting and drying", "lake at rest, mound crest dry (2D)", _dry_mound(),
             _check_still2(5e-3), "the 1D bump turned about its axis: max |v| <= 5e-3 m/s after "
-            "20 s from a plain start (the 1D bound), depth > 0",
-            tags={"known_failure": True, "reason": LAKE_REASON}),
+            "20 s from a plain start (the 1D bound), depth > 0. Measured with the default bed "
+            "term (numerics.well_balanced = 'corrected', sph.bed) 1.0e-3 m/s; the paper's point "
+            "form fails it: " + LAKE_REASON),
         *[Row("2D boundaries", f"supercritical inflow, Froude {fr:g} (2D)", _supercritical2(fr),
               _check_uniform2, "250 m x 10 m, inflow and outflow sections across the ends (4 "
               "rows): uniform depth and velocity within 1 % after two transits (the 1D bound), "

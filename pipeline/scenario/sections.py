@@ -239,10 +239,11 @@ class Numerics(_Model):
     #: in a plane, split a fluid particle into seven once its spacing sqrt(m / rho) exceeds
     #: ``split`` times the initial dx (Vacondio et al. 2012); 0: never. Ignored on a line.
     split: NonNegative = 1.5
-    #: the bed term: the paper's bed gradient at the particle ("point") or the bed in the
+    #: the bed term: the paper's bed gradient at the particle ("point"), the bed in the
     #: pressure's pair sum, a difference of the free surface between neighbours ("surface",
-    #: well-balanced over any bed: ``sph.bed``)
-    well_balanced: Literal["point", "surface", "corrected"] = "point"
+    #: well-balanced over any bed), or that sum renormalised by its pair moment so a linear
+    #: surface is exact too ("corrected", the default; ``sph.bed``)
+    well_balanced: Literal["point", "surface", "corrected"] = "corrected"
 
 
 GridMethod = Literal["shepard", "sharp", "summation", "blend"]

@@ -21,30 +21,30 @@ way: an apex mode grew to 6e-3 m/s at 20 s; with rho0 = rho, 1.5e-5 m/s
 particle's reference density.
 
 What the relaxed state is not, with the paper's bed term (``numerics.well_balanced =
-"point"``, the default): level where the bed changes within a few particle spacings. Over a
-1 m cliff (dx = dx_b = 0.1 m, surface 2 m) the equilibrium of the variational pressure and
-the bottom particles' bed gradient has d + b in 1.9396-2.0368 m (``tests/test_relaxation.py``):
-the pair forces sample a bed gradient that changes over 2-3 particles, and no choice of
-positions and masses makes the state both still and level there (a least-squares search
-over both, measured: max |a| / g = 0.037 with the surface still 0.057 m off; forcing the
-surface to 0.010 m leaves max |a| = 0.52 g). Even a smooth ramp is off: tanh of half-width
-0.4 m, 7.1e-3 m; 0.1 m, 3.2e-2 m. A correction of the masses towards the declared depth
-during the relaxation (m_i <- m_i d_target / d_i) has no fixed point to go to: it drifted
-and diverged.
+"point"``, the default before the corrected form): level where the bed changes within a few
+particle spacings. Over a 1 m cliff (dx = dx_b = 0.1 m, surface 2 m) the equilibrium of the
+variational pressure and the bottom particles' bed gradient has d + b in 1.9396-2.0368 m
+(``tests/test_relaxation.py``): the pair forces sample a bed gradient that changes over 2-3
+particles, and no choice of positions and masses makes the state both still and level there
+(a least-squares search over both, measured: max |a| / g = 0.037 with the surface still
+0.057 m off; forcing the surface to 0.010 m leaves max |a| = 0.52 g). Even a smooth ramp is
+off: tanh of half-width 0.4 m, 7.1e-3 m; 0.1 m, 3.2e-2 m. A correction of the masses towards
+the declared depth during the relaxation (m_i <- m_i d_target / d_i) has no fixed point to
+go to: it drifted and diverged.
 
-With the well-balanced bed term (``"surface"``, ``sph.bed``: pressure + bed is a sum of
-surface differences, so any level state is still) the relaxed cliff is level: d + b in
-1.9994-2.0000 m, 5.6e-4 m from the declared surface, the rest being the bottom cells'
-sub-sampling of the step and the relaxation's residual (max |a| 3.2e-4 m/s^2 after 20 s,
-2.1e-4 after 40 s: that equilibrium is approached slowly; 20 s of free run afterwards
-reach 1.6e-5 m/s, ``tests/test_wellbalanced.py``). Tried and dropped on the way (cliff,
-measured): the bed as the pressure's pair sum of b_j - b_i alone, which keeps the
-pressure's volume-gradient term, 0.13 m off level; the bed smoothed with each fluid
-particle's own kernel and its exact variational gradient (energy-consistent to 1e-8), 0.07 m
-off, 9.7e-3 with the grad-h part halved: the masses carry the declared depth's step and the
-summation does not, so the particles' volumes m / rho jump at the step and that term of the
-pressure holds the water off level in any variational form. ``relax_surface_error_m`` in
-the diagnostics says how far the relaxed particles are from the declared surface.
+With the well-balanced bed terms (``"corrected"``, the default, and ``"surface"``,
+``sph.bed``: pressure + bed is a sum of surface differences, so any level state is still)
+the relaxed cliff is level: d + b in 1.9994-2.0000 m, 5.6e-4 m from the declared surface,
+the rest being the bottom cells' sub-sampling of the step and the relaxation's residual (max
+|a| 3.2e-4 m/s^2 after 20 s, 2.1e-4 after 40 s: that equilibrium is approached slowly; 20 s
+of free run afterwards reach 1.6e-5 m/s, ``tests/test_wellbalanced.py``). Tried and dropped
+on the way (cliff, measured): the bed as the pressure's pair sum of b_j - b_i alone, which
+keeps the pressure's volume-gradient term, 0.13 m off level; the bed smoothed with each
+fluid particle's own kernel and its exact variational gradient (energy-consistent to 1e-8),
+0.07 m off, 9.7e-3 with the grad-h part halved: the masses carry the declared depth's step
+and the summation does not, so the particles' volumes m / rho jump at the step and that term
+of the pressure holds the water off level in any variational form. ``relax_surface_error_m``
+in the diagnostics says how far the relaxed particles are from the declared surface.
 """
 import numpy as np
 

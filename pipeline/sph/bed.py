@@ -1,5 +1,5 @@
 """Bed-slope source term of the momentum equation (paper eq. 11, MODEL.md section 3), in one
-of two forms (``numerics.well_balanced``).
+of three forms (``numerics.well_balanced``).
 
 ``"point"`` (the paper's): the bed gradient at the particle, from the bottom particles
 (``line.bottom``, ``plane.bottom``),
@@ -11,37 +11,60 @@ difference of the free surface eta = d + b between neighbours. With
 K_ij = (grad_i W(x_ij, h_i) / beta_i + grad_i W(x_ij, h_j) / beta_j) / 2, the variational
 pressure term (``momentum``) is, exactly, with V_j = m_j / rho_j and d = rho / rho_w,
 
-    -g sum_j m_j K_ij / rho_w = -g sum_j V_j (d_j - d_i) K_ij - g d_i sum_j V_j K_ij,
+    P_i = -g sum_j m_j K_ij / rho_w = -g sum_j V_j (d_j - d_i) K_ij - g d_i sum_j V_j K_ij,
 
 and the bed term of this form is
 
     dv_i/dt += -g sum_j V_j (b_j - b_i - d_i) K_ij,
 
-so that pressure + bed = -g sum_j V_j (eta_j - eta_i) K_ij: zero in any state with a level
-surface, wherever the particles are and whatever the bed (a step, a slope, a dry crest),
-with b_i the bed the particles see (``bed_at_particles``). It is the surface-gradient
-method of finite volumes (Zhou et al. 2001, J. Comput. Phys. 168: the pressure gradient
-taken on eta, not on d) in an SPH pair sum, the idea of Vacondio, Rogers, Stansby &
-Mignosa (2013, Int. J. Numer. Meth. Fluids 71, 850-872) that the bed must be seen through
-the same kernel sums as the depth for a discontinuous bed to balance (their text was not
-available here; this is not their formula). Where the bed is flat over a neighbourhood the
-pair sum is the pressure's own sum of depth differences: it drops the pressure's term
--g d_i sum_j V_j K_ij (the gradient of the particles' volume, zero on a regular lattice),
-which over a step in the bed is what holds the particles off a level surface: the masses
-carry the declared depth's step, the summation depth and the bed are smoothed over 2h, so
-V_j = m_j / rho_j jumps there and that term pushes the water out of level (measured in
-``tests/test_wellbalanced.py``).
+so that pressure + bed = A_i = -g sum_j V_j (eta_j - eta_i) K_ij: zero in any state with a
+level surface, wherever the particles are and whatever the bed (a step, a slope, a dry
+crest), with b_i the bed the particles see (``bed_at_particles``). It is the
+surface-gradient method of finite volumes (Zhou et al. 2001, J. Comput. Phys. 168: the
+pressure gradient taken on eta, not on d) in an SPH pair sum, the idea of Vacondio, Rogers,
+Stansby & Mignosa (2013, Int. J. Numer. Meth. Fluids 71, 850-872) that the bed must be seen
+through the same kernel sums as the depth for a discontinuous bed to balance (their text
+was not available here; this is not their formula). Where the bed is flat over a
+neighbourhood the pair sum is the pressure's own sum of depth differences: it drops the
+pressure's term -g d_i sum_j V_j K_ij (the gradient of the particles' volume, zero on a
+regular lattice), which over a step in the bed is what holds the particles off a level
+surface: the masses carry the declared depth's step, the summation depth and the bed are
+smoothed over 2h, so V_j = m_j / rho_j jumps there and that term pushes the water out of
+level (measured in ``tests/test_wellbalanced.py``).
 
-Costs one more pass over the neighbours (each particle sums its own, no pair symmetry:
-the bed part is not antisymmetric). Wall ghosts take the bed of the particle they mirror.
+``"corrected"`` (the default): the same sum of surface differences, renormalised by the
+pair moment of the same operator (the first-order correction of Bonet & Lok 1999, Comput.
+Methods Appl. Mech. Engrg. 180, applied to the surface gradient),
 
-Not the default (measured with it as the default, ``NUMBA_NUM_THREADS=1 pytest
-tests/test_extremes_matrix.py``): it passes the 2D lake at rest with a dry mound crest
-(5.0e-4 m/s at 20 s, the point form 1.9e-2) but fails rows the point form passes: Manning
-n = 0.1 and 1.0 on a slope, the 1e-5 m film down a 1 % slope, Thacker's basin in 1D and
-2D. The pair sum of b_j - b_i is not first-order corrected (the point gradient is, by
-L_i): where a neighbourhood is cut, at a film's ends and a moving shoreline, it sees less
-than the full slope (the likely cause; not measured).
+    M_i = sum_j V_j K_ij (x) (x_j - x_i)     (a scalar on a line, 2 x 2 in a plane)
+    pressure + bed = M_i^-1 A_i,  i.e.  dv_i/dt += M_i^-1 A_i - P_i,
+
+with P_i the pressure's sum -g sum_j V_j d_j K_ij as above. Still for any level surface (A_i
+is zero there), and exact, -g grad(eta), for any linear surface whatever the neighbourhood:
+the pair sum alone is not first-order consistent. Measured on the extremes matrix's
+uniform slope (1 m of water, S = 1e-3, dx = 5 m, t = 0; ``bench/wellbalanced_slopeforce.py``):
+interior a / (g S) = 1.003466 with "surface" (0.999757 on the 2D lattice), 1 to round-off
+"corrected", 1.000029 "point"; that 0.35 % is what put the surface form over the matrix's
+0.1 % bound on the slope rows. The same correction at a truncated support (a shoreline, a
+film's end) reads the one-sided surface slope right, where the plain sum sees about half of
+it. M_i is not positive definite only for a particle with no neighbours or all of them on
+one line (a plane); there the plain sum A_i is kept.
+
+Measured with "corrected" the default (``NUMBA_NUM_THREADS=1 pytest
+tests/test_extremes_matrix.py``: 54 passed, 3 xfailed, the xfails the dam breaks h_r / h_l =
+1e-6 in 1D and 2D and 0.05 in 2D, no bed in them): every row the point form passed (Manning
+n = 0 / 0.1 / 1 on a slope, rel. error 2.5e-4 / 1.9e-4 / 2.4e-6, bound 1e-3; the 1e-5 m
+film, 1.4e-10; Thacker 1D depth L1 1e-4, shorelines 0.5 dx; 2D 1.18 %, 0.32 % at dx = 0.05
+m) and the 2D lake at rest with a dry mound crest that it fails (1.0e-3 m/s at 20 s, bound
+5e-3; point 1.9e-2). The 1 m cliff (dx = 0.1 m): relaxed surface 5.6e-4 m off the declared
+(point 0.06 m), plain start level to 6.0e-4 m and below 1e-3 m/s at 20 s. The bump lake of
+``lake_at_rest.toml`` relaxed: max |u| over 100 crossings 2.8e-9 m/s (point 1.2e-11) with
+the surface level to 2.3e-11 m (point 3.2e-3 m).
+
+Both pair forms cost one more pass over the neighbours (each particle sums its own, no
+pair symmetry: the bed part is not antisymmetric); on case 6 at dx = 0.1 m the pass is
+about 0.7 of the pair pass (one thread). Wall ghosts take the bed of the particle they
+mirror.
 """
 from numba import njit, prange, types
 from numba.extending import overload
