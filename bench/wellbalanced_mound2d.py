@@ -1,7 +1,7 @@
-"""The extremes matrix's 2D row "lake at rest, mound crest dry" with either bed form:
+"""The extremes matrix's 2D row "lake at rest, mound crest dry" with any bed form:
 max |v| at 20 s from a plain start (bound 5e-3 m/s, the 1D row's).
 
-    PYTHONPATH=. python bench/wellbalanced_mound2d.py point|surface
+    PYTHONPATH=. python bench/wellbalanced_mound2d.py point|surface|corrected
 """
 import sys
 import time

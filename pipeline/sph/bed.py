@@ -62,8 +62,13 @@ m) and the 2D lake at rest with a dry mound crest that it fails (1.0e-3 m/s at 2
 the surface level to 2.3e-11 m (point 3.2e-3 m).
 
 Both pair forms cost one more pass over the neighbours (each particle sums its own, no
-pair symmetry: the bed part is not antisymmetric); on case 6 at dx = 0.1 m the pass is
-about 0.7 of the pair pass (one thread). Wall ghosts take the bed of the particle they
+pair symmetry: the bed part is not antisymmetric). Measured on case 6 (the dam break
+over the cone, ``bench/bench_plane.py --threads 1``, one thread, a loaded 2-core machine):
+over the run the pass costs about as much as the whole pair pass (9 ms against 10 ms an
+update at dx = 0.1 m, 8,500 particles after splitting), so the run takes 1.8 times as
+long as with "point": dx = 0.1 m 2.46 -> 4.32 s (least of 4 runs each), dx = 0.05 m
+19.1 -> 34.9 s (6.2e5 -> 3.5e5 particle-steps/s). Flat-bed scenes have no bed term and
+are unaffected (5b). Wall ghosts take the bed of the particle they
 mirror.
 """
 from numba import njit, prange, types
