@@ -42,13 +42,16 @@ def _dw(r, h):
     return -0.5 * (t2 ** 2 - 4.0 * t1 ** 2) / h ** 2 * np.sign(r)
 
 
-def test_pressure_plus_bed_is_a_difference_of_the_surface():
+@pytest.mark.parametrize("form", ["surface", "corrected"])
+def test_pressure_plus_bed_is_a_difference_of_the_surface(form):
     """On disordered particles (positions +-0.03 m, reference densities +-10 %, so h and
     beta vary) over the cliff, the model's acceleration without viscosity is
-    -g sum_j V_j (eta_j - eta_i) (grad W(h_i) / beta_i + grad W(h_j) / beta_j) / 2, computed
-    here independently from the model's rho, h, beta and b (to 1e-9 relative: the sums'
-    round-off), so a level surface is still whatever the particles' positions."""
-    sim = Simulation(_cliff("surface", artificial_viscosity=False), progress=False)
+    -g sum_j V_j (eta_j - eta_i) K_ij, K_ij = (grad W(h_i) / beta_i + grad W(h_j) / beta_j) / 2,
+    for the "surface" form, and that divided by the pair moment M_i = sum_j V_j K_ij
+    (x_j - x_i) for the "corrected" one, computed here independently from the model's rho,
+    h, beta and b (to 1e-9 relative: the sums' round-off), so a level surface is still
+    whatever the particles' positions (and the corrected form is exact for a linear one)."""
+    sim = Simulation(_cliff(form, artificial_viscosity=False), progress=False)
     m = sim.model
     p = m.p
     n = p.n
@@ -65,6 +68,8 @@ def test_pressure_plus_bed_is_a_difference_of_the_surface():
         j = (r != 0.0) & (np.abs(r) < 2.0 * np.maximum(h[i], h))
         k = 0.5 * (_dw(r[j], h[i]) / beta[i] + _dw(r[j], h[j]) / beta[j])
         a = -g * np.sum(vol[j] * (eta[j] - eta[i]) * k)
+        if form == "corrected":
+            a /= np.sum(vol[j] * k * (x[j] - x[i]))
         assert p.acc[i] == pytest.approx(a, rel=1e-9, abs=1e-9 * g)
 
 
@@ -126,32 +131,6 @@ def test_flat_bed_in_a_bed_scene_is_the_declared_surface():
 
 
 # ---- the corrected form (numerics.well_balanced = "corrected") ------------------------
-def test_corrected_form_is_the_renormalised_surface_difference():
-    """On the disordered particles of the identity above, the corrected form's acceleration
-    without viscosity is M_i^-1 (-g sum_j V_j (eta_j - eta_i) K_ij), with the pair moment
-    M_i = sum_j V_j K_ij (x_j - x_i), computed here independently (to 1e-9 relative), so it
-    is still for any level surface and exact for any linear one."""
-    sim = Simulation(_cliff("corrected", artificial_viscosity=False), progress=False)
-    m = sim.model
-    p = m.p
-    n = p.n
-    rng = np.random.default_rng(1)
-    p.x[:n] += rng.uniform(-0.03, 0.03, n)
-    p.rho0[:n] *= rng.uniform(0.9, 1.1, n)
-    m.update()
-    x, rho, h, beta, b = (a[:n] for a in (p.x, p.rho, p.h, p.beta, p.b))
-    g, rw = m.g, m.rho_w
-    eta = rho / rw + b
-    vol = p.m[:n] / rho
-    for i in range(20, 80):
-        r = x[i] - x
-        j = (r != 0.0) & (np.abs(r) < 2.0 * np.maximum(h[i], h))
-        k = 0.5 * (_dw(r[j], h[i]) / beta[i] + _dw(r[j], h[j]) / beta[j])
-        moment = np.sum(vol[j] * k * (x[j] - x[i]))
-        a = -g * np.sum(vol[j] * (eta[j] - eta[i]) * k) / moment
-        assert p.acc[i] == pytest.approx(a, rel=1e-9, abs=1e-9 * g)
-
-
 def _slope_acceleration(form, dim):
     """a_x / (g S) and a_y / (g S) at t = 0 of uniform water 1 m deep on the extremes
     matrix's uniform slope S = 1e-3 (1000 m at dx = 5 m; in 2D a 20 m channel), at the
