@@ -212,11 +212,11 @@ class Simulation:
         m.drift(dt)
         if m.open:
             m.open.update(m, self.time + dt)
+        if self.splitting is not None:
+            self.splitting(m)           # at the new positions, before their rates
         m.update()
         m.half_kick(dt)
         m.diffusion.after_step(m, dt)
-        if self.splitting is not None and self.splitting(m):
-            m.update()                  # the rates of the new particle set
         self.time += dt
         self.step += 1
 

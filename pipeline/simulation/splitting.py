@@ -1,6 +1,9 @@
-"""Particle splitting at thinning fronts in a plane (``sph.plane.split``): after a step,
-every fluid particle whose area m / rho exceeds ``(factor dx0)^2`` is split into seven,
-and the rates are evaluated again for the new particle set. A particle a daughter of
+"""Particle splitting at thinning fronts in a plane (``sph.plane.split``): in each step,
+after the drift and before the rates at the new positions, every fluid particle whose area
+m / rho (rho the drift's prediction) exceeds ``(factor dx0)^2`` is split into seven, so the
+step's one evaluation of the rates is that of the new particle set (splitting after the
+step and evaluating the rates again cost case 6 a second evaluation in 12 % of its steps,
+and in 45 % once the bed term is left out over flat bed). A particle a daughter of
 which would land in a wall's solid (an island, behind a bank) is not split.
 
 Only particles at least ``MASS_FLOOR`` times as heavy as the lightest initial particle
