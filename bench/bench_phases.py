@@ -48,21 +48,23 @@ def main(argv=None):
     n_all = n + p.ng
     print(f"{n} particles, {p.ng} wall ghosts, {sim.step} steps to t = {args.t:g} s, "
           f"{numba.get_num_threads()} thread(s)")
+    bed_form = m.bed_form if m.use_bed else M.BED_POINT
     phases = {
         "update (all)": m.update,
         "walls.mirror": (lambda: m.walls.mirror(m)) if m.walls else None,
         "build_cells": lambda: build_cells(st.x, n_all, cells),
         "gather x, m": lambda: (R.gather_sorted(n_all, cells.order, st.x, sc.xs),
                                 R.gather_sorted(n_all, cells.order, st.m, sc.ms)),
-        "density NR": lambda: R.summation_density(n, st, sc, cells, m.newton_tol,
+        "density NR": lambda: R.summation_density(n, n_all, st, sc, cells, m.newton_tol,
                                                   m.newton_max_iter, m.lattice_sum),
         "cell_max_h": lambda: R.cell_max_h(n_all, st.h, cells),
         "pair_coefficients": lambda: R.pair_coefficients(n_all, st, sc, m.g, m.rho_w),
         "gather_pair_fields": lambda: R.gather_pair_fields(n, n_all, cells.order, st, sc),
         "pair force": lambda: R.internal_acceleration(n, n_all, st, sc, cells, m.g, m.rho_w,
-                                                      m.eta_visc, m.dissipation),
-        "bed": (lambda: (M.bed_at_particles_plane(n, st, m.bottom),
-                         M.add_bed_slope(n, st, sc.acc, m.g))) if m.use_bed else None,
+                                                      m.eta_visc, m.dissipation, bed_form),
+        "bed at particles": (lambda: M.bed_at_particles_plane(n, st, m.bottom))
+        if m.use_bed else None,
+        "diffusion rates": lambda: m.diffusion.rates(m),
         "half_kick": lambda: m.half_kick(0.0),
         "drift": lambda: m.drift(0.0),
         "checks": sim._check,

@@ -82,11 +82,11 @@ def _solve(p, sc, cells, n, d, parts=None):
     build_cells(p.x, n, cells)
     gather_sorted(n, cells.order, p.x, sc.xs)
     gather_sorted(n, cells.order, p.m, sc.ms)
-    summation_density(n, p, sc, cells, 1e-12, 50, s)
+    summation_density(n, n, p, sc, cells, 1e-12, 50, s)
     cell_max_h(n, p.h, cells)
     pair_coefficients(n, p, sc, G, RHO_W)
     gather_pair_fields(n, n, cells.order, p, sc)
-    internal_acceleration(n, n, p, sc, cells, G, RHO_W, 0.01, True)
+    internal_acceleration(n, n, p, sc, cells, G, RHO_W, 0.01, True, 0)
     return s
 
 

@@ -166,7 +166,7 @@ def plane_model(du, scheme, n_side=14, dx=1.0, seed=5):
     build_cells(st.x, n, cells)
     gather_sorted(n, cells.order, st.x, sc.xs)
     gather_sorted(n, cells.order, st.m, sc.ms)
-    summation_density(n, st, sc, cells, 1e-12, 50, lattice_sum(1.3, 2))
+    summation_density(n, n, st, sc, cells, 1e-12, 50, lattice_sum(1.3, 2))
     cell_max_h(n, st.h, cells)
     p = SimpleNamespace(n=n, ng=0, src=np.zeros(n, np.int64), state=st, conc=st.conc,
                         dcdt=sc.dcdt, m=st.m, kind=st.kind, h=st.h, capacity=n)

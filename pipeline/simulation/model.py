@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..scenario import evaluate
-from ..sph.bed import BED_CORRECTED, BED_FORMS, BED_POINT, add_bed_slope, add_bed_surface
+from ..sph.bed import BED_FORMS, BED_POINT, add_bed_slope
 from ..sph.integrate import drift, kick, kick_with_friction, stable_dt
 from ..sph.kernels import laplacian_moment, lattice_sum
 from ..sph.line.bottom import bed_at_particles, bed_line
@@ -202,16 +202,16 @@ class Model:
                 raise RuntimeError("ghost particle storage exhausted")
             self.wall_reflections += reflected
             p.ng = ng
-        it = pair_pass(n, p.ng, st, sc, self.cells, self.g, self.rho_w, self.eta_visc,
-                       self.dissipation, self.newton_tol, self.newton_max_iter, self.lattice_sum)
-        self.newton_iterations = max(self.newton_iterations, it)
         if self.use_bed:
             (bed_at_particles if self.ndim == 1 else bed_at_particles_plane)(n, st, self.bottom)
-            if self.bed_form == BED_POINT:
-                add_bed_slope(n, st, sc.acc, self.g)
-            else:
-                add_bed_surface(n, p.ng, st, sc, self.cells, self.rho_w, self.g,
-                                self.bed_form == BED_CORRECTED)
+        # a pair form of the bed is summed with the pressure (sph.momentum)
+        bed_form = self.bed_form if self.use_bed else BED_POINT
+        it = pair_pass(n, p.ng, st, sc, self.cells, self.g, self.rho_w, self.eta_visc,
+                       self.dissipation, self.newton_tol, self.newton_max_iter, self.lattice_sum,
+                       bed_form)
+        self.newton_iterations = max(self.newton_iterations, it)
+        if self.use_bed and self.bed_form == BED_POINT:
+            add_bed_slope(n, st, sc.acc, self.g)
         self.diffusion.rates(self)
 
     def half_kick(self, dt):

@@ -61,23 +61,30 @@ m) and the 2D lake at rest with a dry mound crest that it fails (1.0e-3 m/s at 2
 ``lake_at_rest.toml`` relaxed: max |u| over 100 crossings 2.8e-9 m/s (point 1.2e-11) with
 the surface level to 2.3e-11 m (point 3.2e-3 m).
 
-Both pair forms cost one more pass over the neighbours (each particle sums its own, no
-pair symmetry: the bed part is not antisymmetric). Measured on case 6 (the dam break
-over the cone, ``bench/bench_plane.py --threads 1``, one thread, a loaded 2-core machine):
-over the run the pass costs about as much as the whole pair pass (9 ms against 10 ms an
-update at dx = 0.1 m, 8,500 particles after splitting), so the run takes 1.8 times as
-long as with "point": dx = 0.1 m 2.46 -> 4.32 s (least of 4 runs each), dx = 0.05 m
-19.1 -> 34.9 s (6.2e5 -> 3.5e5 particle-steps/s). Flat-bed scenes have no bed term and
-are unaffected (5b). Wall ghosts take the bed of the particle they
-mirror.
+Both pair forms are summed in the pressure's own pair loop (``momentum.internal_acceleration``:
+each pair once, its share of A_i and M_i added to both sides; the bed part is not
+antisymmetric, so each side has its own sums), and only for the particles whose bed varies
+within ``CLEAR_SUPPORTS`` search radii (``surface_slots``, from ``p.bed_clear``, the
+bottom particles' ``line.bottom.bed_clearance``). Elsewhere the bed is one level over
+every neighbour and every neighbour's neighbour, and the particle takes the flat-bed
+scene's variational pressure, with no bed term (a lake at rest there is the flat lake's,
+still on a regular lattice; ``tests/test_wellbalanced.py`` checks both kinds). Measured on
+case 6 (the dam break over the cone, ``bench/bench_plane.py --threads 1``, dx = 0.05 m to
+2 s, one thread, 2-core machine): 19.6 s (6.5e5 particle-steps/s) against 15.5 s with
+"point"; as a second pass over all particles it took 37-38 s (3.2e5) in the same minutes.
+Flat-bed scenes have no bed term and skip the bed part of the loop (5b). Wall ghosts take
+the bed of the particle they mirror.
 """
 from numba import njit, prange, types
 from numba.extending import overload
 
-from .geometry import add_to, axpy, distance, dot, gradient_norm, point, row_cells
-from .geometry import row_range, separation, unit, zero
-from .kernels import FAST, dw_shape
-from .neighbours import CellGrid
+from .geometry import add_to, point
+
+#: the pair forms leave out a particle whose bed is one constant within this many
+#: search radii (2 max(h_i, the cell's reach)): its neighbours and theirs (whose masses and
+#: densities make its pressure) stand on the same level bed, so there it is the flat-bed
+#: scene's variational pressure, with no bed term
+CLEAR_SUPPORTS = 2.5
 
 #: ``numerics.well_balanced``
 BED_POINT = 0
@@ -94,19 +101,31 @@ def add_bed_slope(n, p, acc, g):
         add_to(acc, i, -g, point(grad_b, i))
 
 
-def _moment_zero(x):
+def moment_zero(x):
     raise NotImplementedError
 
 
-def _moment_add(m, s, e, d):
+def moment_add(m, s, e, d):
     raise NotImplementedError
 
 
-def _solve(m, a):
+def moment_add_part(arr, b, i, s, e, d):
     raise NotImplementedError
 
 
-@overload(_moment_zero, inline="always")
+def moment_sum_parts(x, arr, b0, b1, i):
+    raise NotImplementedError
+
+
+def moment_to_part(arr, b, i, m):
+    raise NotImplementedError
+
+
+def solve_moment(m, a):
+    raise NotImplementedError
+
+
+@overload(moment_zero, inline="always")
 def _moment_zero_impl(x):
     """The zero pair moment: a float on a line, (m_xx, m_xy, m_yy) in a plane."""
     if x.ndim == 1:
@@ -114,7 +133,7 @@ def _moment_zero_impl(x):
     return lambda x: (0.0, 0.0, 0.0)
 
 
-@overload(_moment_add, inline="always")
+@overload(moment_add, inline="always")
 def _moment_add_impl(m, s, e, d):
     """m + s e (x) d for the symmetric e (x) d, e = d / |d|."""
     if isinstance(m, types.BaseTuple):
@@ -123,7 +142,59 @@ def _moment_add_impl(m, s, e, d):
     return lambda m, s, e, d: m + s * e * d
 
 
-@overload(_solve, inline="always")
+@overload(moment_add_part, inline="always")
+def _moment_add_part_impl(arr, b, i, s, e, d):
+    """arr[b, i] += s e (x) d, the moment's components in arr[b, i, 0..2] (one in 1D)."""
+    if isinstance(e, types.BaseTuple):
+        def impl(arr, b, i, s, e, d):
+            arr[b, i, 0] += s * e[0] * d[0]
+            arr[b, i, 1] += s * e[0] * d[1]
+            arr[b, i, 2] += s * e[1] * d[1]
+        return impl
+    return lambda arr, b, i, s, e, d: _add_scalar(arr, b, i, s * e * d)
+
+
+@njit(inline="always")
+def _add_scalar(arr, b, i, v):
+    arr[b, i, 0] += v
+
+
+@overload(moment_to_part, inline="always")
+def _moment_to_part_impl(arr, b, i, m):
+    """arr[b, i] += m, a moment (a float on a line, three components in a plane)."""
+    if isinstance(m, types.BaseTuple):
+        def impl(arr, b, i, m):
+            arr[b, i, 0] += m[0]
+            arr[b, i, 1] += m[1]
+            arr[b, i, 2] += m[2]
+        return impl
+    return lambda arr, b, i, m: _add_scalar(arr, b, i, m)
+
+
+@overload(moment_sum_parts, inline="always")
+def _moment_sum_parts_impl(x, arr, b0, b1, i):
+    """The moment summed over the parts b0 <= b < b1 of arr[b, i], in order of b."""
+    if x.ndim == 2:
+        def impl(x, arr, b0, b1, i):
+            m0 = 0.0
+            m1 = 0.0
+            m2 = 0.0
+            for b in range(b0, b1):
+                m0 += arr[b, i, 0]
+                m1 += arr[b, i, 1]
+                m2 += arr[b, i, 2]
+            return (m0, m1, m2)
+        return impl
+
+    def impl1(x, arr, b0, b1, i):
+        m0 = 0.0
+        for b in range(b0, b1):
+            m0 += arr[b, i, 0]
+        return m0
+    return impl1
+
+
+@overload(solve_moment, inline="always")
 def _solve_impl(m, a):
     """m^-1 a; a itself where m is not positive definite (no neighbours, or all on a line)."""
     if isinstance(m, types.BaseTuple):
@@ -141,75 +212,24 @@ def _solve_impl(m, a):
     return impl1
 
 
-@njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
-def add_bed_surface(n, ng, p, sc, cells, rho_w, g, corrected):
-    """The bed term of the surface form (module docstring) for the fluid particles, after
-    ``rates.pair_pass`` (it reads the cell-order fields of that step: positions, masses,
-    densities, 1/h and pc = g / (2 rho_w beta), so g K_ij . e = dw_i pc_i + dw_j pc_j)
-    and ``bed_at_particles`` (b_i). Ghosts ``n..n+ng-1`` take their sources' bed first.
-
-    ``corrected`` false: a_i -= g sum_j V_j (b_j - b_i - d_i) K_ij. True: the bed term that
-    makes pressure + bed = -g M_i^-1 sum_j V_j (eta_j - eta_i) K_ij (M_i the pair moment),
-    i.e. a_i += M_i^-1 A_i - P_i with A_i = -g sum_j V_j (eta_j - eta_i) K_ij and the
-    pressure P_i = -g sum_j V_j d_j K_ij."""
+@njit(cache=True, nogil=True, parallel=True)
+def surface_slots(n, n_all, p, sc, cells):
+    """Before the pair loop of a scene with a pair form of the bed: the bed of each slot in
+    cell order (``sc.bs``; a wall ghost takes its source's) and whether the slot's particle
+    takes the form (``sc.surf_s``: a fluid particle with a bed that varies within
+    ``CLEAR_SUPPORTS`` search radii)."""
     b = p.b
+    h = p.h
+    clear = p.bed_clear
     src = sc.src
-    for k in range(n, n + ng):
-        b[k] = b[src[k]]
-    x = p.x
-    acc = sc.acc
-    xs = sc.xs
-    ms = sc.ms
-    ihs = sc.ihs
-    pcs = sc.pcs
-    rhos = sc.rhos
+    bs = sc.bs
+    surf_s = sc.surf_s
     fluid_s = sc.fluid_s
     order = cells.order
-    start = cells.start
-    count = cells.count
     reach = cells.reach
     cell_of = cells.cell_of
-    lo = cells.grid.lo
-    cw = cells.grid.cw
-    shape = cells.grid.shape
-    inv_rw = 1.0 / rho_w
-    inv_g = 1.0 / g
-    for ii in prange(n + ng):
-        if not fluid_s[ii]:
-            continue
+    for ii in prange(n_all):
         i = order[ii]
-        grid = CellGrid(lo, cw, shape)
-        pi = point(xs, ii)
-        inv_hi = ihs[ii]
-        ai = gradient_norm(x, inv_hi)
-        pci = pcs[ii]
-        ci = b[i] + rhos[ii] * inv_rw            # eta_i = b_i + d_i
-        a = zero(x)                              # -g sum V_j (eta_j - eta_i) K_ij
-        ap = zero(x)                             # -g sum V_j d_j K_ij (the pressure)
-        mom = _moment_zero(x)                    # g M_i
-        radius = 2.0 * max(1.0 / inv_hi, reach[cell_of[i]])
-        r0, r1 = row_range(grid, pi, radius)
-        for row in range(r0, r1 + 1):
-            c0, c1 = row_cells(grid, pi, radius, row)
-            for jj in range(start[c0], start[c1] + count[c1]):
-                mj = ms[jj]
-                if jj == ii or mj == 0.0:
-                    continue
-                d = separation(pi, point(xs, jj))
-                ihj = ihs[jj]
-                r2 = dot(d, d)
-                ih_min = min(inv_hi, ihj)
-                if r2 * ih_min * ih_min >= 4.0 or r2 == 0.0:
-                    continue
-                r = distance(d)
-                f = dw_shape(r * inv_hi) * ai * pci + dw_shape(r * ihj) * gradient_norm(x, ihj) * pcs[jj]
-                s = mj * rho_w / rhos[jj] * f      # g V_j K_ij . e
-                e = unit(d, r)
-                dj = rhos[jj] * inv_rw
-                a = axpy(a, -s * (b[order[jj]] + dj - ci), e)
-                ap = axpy(ap, -s * dj, e)
-                if corrected:
-                    mom = _moment_add(mom, -s * inv_g, e, d)
-        if corrected:
-            a = _solve(mom, a)
-        add_to(acc, i, 1.0, axpy(a, -1.0, ap))
+        bs[ii] = b[i] if i < n else b[src[i]]
+        radius = 2.0 * max(h[i], reach[cell_of[i]])
+        surf_s[ii] = fluid_s[ii] and not clear[i] > CLEAR_SUPPORTS * radius

@@ -52,9 +52,10 @@ def _sums(xs, ms, grid, start, count, pi, hi):
 
 
 @njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
-def summation_density(n, p, sc, cells, tol, max_iter, lattice_sum):
+def summation_density(n, n_all, p, sc, cells, tol, max_iter, lattice_sum):
     """Solve density, smoothing length and beta of particles ``0..n-1`` of the state
-    ``p`` in place (``sc.xs``, ``sc.ms``: positions and masses in cell order).
+    ``p`` in place (``sc.xs``, ``sc.ms``: positions and masses in cell order, ``n_all``
+    slots, ghosts included).
 
     ``p.rho`` holds the initial guess on entry. Neighbours include ghosts (all particles
     in the cell list). Buffer particles keep the rho and h their boundary imposes; their
@@ -80,14 +81,19 @@ def summation_density(n, p, sc, cells, tol, max_iter, lattice_sum):
     lo = cells.grid.lo
     cw = cells.grid.cw
     shape = cells.grid.shape
+    order = cells.order
     dm = dim(x)
     worst = 0
-    for i in prange(n):
+    # in cell order: a particle's neighbours are near its own slot in xs, ms
+    for ii in prange(n_all):
+        i = order[ii]
+        if i >= n:
+            continue                                  # a wall ghost
         k = kind[i]
         if k < 0:
             continue
         grid = CellGrid(lo, cw, shape)
-        pi = point(x, i)
+        pi = point(xs, ii)
         if k > 0:
             hb = h[i]
             s, sr = _sums(xs, ms, grid, start, count, pi, hb)

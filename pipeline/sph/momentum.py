@@ -21,6 +21,8 @@ from numba import njit, prange
 
 from .geometry import add_to_part, axpy, dim, distance, dot, gradient_norm, point, row_cells
 from .geometry import row_range, separation, store, sum_parts, unit, zero
+from .bed import BED_CORRECTED, BED_POINT, moment_add, moment_add_part, moment_sum_parts
+from .bed import moment_to_part, moment_zero, solve_moment, surface_slots
 from .kernels import FAST, dw_shape
 from .neighbours import CellGrid
 from .riemann import midpoint_jump, riemann_pi, slope_along, velocity_slopes
@@ -116,9 +118,19 @@ def pair_blocks(n_all, nb, x, ms, rhos, ihs, bounds):
 
 
 @njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
-def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation):
+def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, bed_form):
     """Write the pressure (+ dissipation: ``NO_DISSIPATION``, ``VISCOSITY``, ``RIEMANN``)
     acceleration of fluid particles 0..n-1 into ``sc.acc`` (0 for the others).
+
+    With a pair form of the bed (``bed_form``, ``sph.bed``: ``BED_SURFACE`` or
+    ``BED_CORRECTED``; ``BED_POINT`` leaves the bed to ``bed.add_bed_slope``) the same pairs
+    give, for the particles that take it (``bed.surface_slots``; ``p.b`` must be the bed at
+    the particles), pressure + bed = A_i = -g sum_j V_j (eta_j - eta_i) K_ij in place of the
+    pressure sum, divided by the pair moment M_i = sum_j V_j K_ij (x) (x_j - x_i) for the
+    corrected form. With s_ij = g V_j K_ij . e_ij (K_ij symmetric, e_ji = -e_ij) the pair
+    adds -s_ij (eta_j - eta_i) e_ij to A_i and -s_ji (eta_j - eta_i) e_ij to A_j, and
+    -s_ij / g e (x) d to M_i, -s_ji / g e (x) d to M_j: each particle's sums come out of the
+    one pass (``sc.bed_t``, ``sc.mom_t`` in parts like ``sc.acc_t``).
 
     Each pair is computed once (the pair force is antisymmetric: f_ij below is symmetric in
     i and j). The slots in cell order are cut into ``nb`` blocks of about equal work
@@ -164,6 +176,17 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation):
     slopes = sc.slopes
     if riemann:
         velocity_slopes(n_all, p.capped, sc, cells, slopes)
+    form = np.int64(bed_form)
+    pair_bed = form != BED_POINT
+    corrected = form == BED_CORRECTED
+    bed_t = sc.bed_t
+    mom_t = sc.mom_t
+    bs = sc.bs
+    surf_s = sc.surf_s
+    if pair_bed:
+        surface_slots(n, n_all, p, sc, cells)
+    inv_rw = 1.0 / rho_w
+    inv_g = 1.0 / g
     for it in prange(nb * BLOCK_STRIDE):
         if it % BLOCK_STRIDE != 0:
             continue
@@ -171,6 +194,9 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation):
         b_lo = bounds[b]
         acc_t[b, b_lo:n_all] = 0.0          # a block adds only to the slots from its first on
         drho_t[b, b_lo:n_all] = 0.0
+        if pair_bed:
+            bed_t[b, b_lo:n_all] = 0.0
+            mom_t[b, b_lo:n_all] = 0.0
         for ii in range(b_lo, bounds[b + 1]):
             mi = ms[ii]
             if mi == 0.0:
@@ -186,6 +212,11 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation):
             csi = css[ii]
             a = zero(x)
             dr = 0.0
+            si = pair_bed and surf_s[ii]        # i takes the pair form of the bed
+            etai = bs[ii] + rhoi * inv_rw if pair_bed else 0.0
+            vol_i = mi / rhoi * rho_w           # V_i rho_w: s_ji = vol_i f_p
+            ab = zero(x)                        # A_i
+            mom = moment_zero(x)                # M_i
             radius = 2.0 * max(1.0 / inv_hi, reach[cell_of[order[ii]]])
             r0, r1 = row_range(grid, pi, radius)
             for row in range(r0, r1 + 1):
@@ -207,7 +238,8 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation):
                     dwi = dw_shape(r * inv_hi) * ai
                     dwj = dw_shape(r * ihj) * gradient_norm(x, ihj)
                     vij = separation(vi, point(vs, jj))
-                    f = dwi * pci + dwj * pcs[jj]
+                    fp = dwi * pci + dwj * pcs[jj]  # g K_ij . e / rho_w: the pressure
+                    f = fp
                     vdotx = dot(vij, d)
                     ve = dot(vij, e)
                     if riemann:
@@ -219,14 +251,36 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation):
                             (rhoi + rhos[jj]) * math.sqrt(r2 + eta2))
                         f += pi_ij * 0.5 * (dwi + dwj)
                     mj = ms[jj]
-                    a = axpy(a, -mj * f, e)
+                    fi_ = f
+                    fj_ = f
+                    if pair_bed:
+                        sj = fj and surf_s[jj]
+                        if si or sj:
+                            deta = bs[jj] + rhos[jj] * inv_rw - etai
+                            if si:              # the pressure's share goes to A_i
+                                fi_ = f - fp
+                                s_ij = mj / rhos[jj] * rho_w * fp
+                                ab = axpy(ab, -s_ij * deta, e)
+                                if corrected:
+                                    mom = moment_add(mom, -s_ij * inv_g, e, d)
+                            if sj:
+                                fj_ = f - fp
+                                s_ji = vol_i * fp
+                                add_to_part(bed_t, b, jj, -s_ji * deta, e)
+                                if corrected:
+                                    moment_add_part(mom_t, b, jj, -s_ji * inv_g, e, d)
+                    a = axpy(a, -mj * fi_, e)
                     dr += mj * ve * dwi
                     if fj:                      # Newton's third law: -f on j, along -e
-                        add_to_part(acc_t, b, jj, mi * f, e)
+                        add_to_part(acc_t, b, jj, mi * fj_, e)
                         drho_t[b, jj] += mi * ve * dwj
             if fi:
                 add_to_part(acc_t, b, ii, 1.0, a)
                 drho_t[b, ii] += dr
+            if si:
+                add_to_part(bed_t, b, ii, 1.0, ab)
+                if corrected:
+                    moment_to_part(mom_t, b, ii, mom)
     for ii in prange(n_all):
         i = order[ii]
         if i >= n:
@@ -235,7 +289,13 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation):
             b_hi = 1                            # the blocks that start at or before ii
             while b_hi < nb and bounds[b_hi] <= ii:
                 b_hi += 1
-            store(acc, i, sum_parts(acc_t, 0, b_hi, ii))
+            ai_ = sum_parts(acc_t, 0, b_hi, ii)
+            if pair_bed and surf_s[ii]:
+                ab = sum_parts(bed_t, 0, b_hi, ii)
+                if corrected:
+                    ab = solve_moment(moment_sum_parts(x, mom_t, 0, b_hi, ii), ab)
+                ai_ = axpy(ai_, 1.0, ab)
+            store(acc, i, ai_)
             drho[i] = sum_parts(drho_t, 0, b_hi, ii) * pcs[ii] * inv_gp
         else:
             store(acc, i, zero(x))

@@ -10,18 +10,20 @@ from .neighbours import build_cells, cell_max_h, gather_sorted
 
 
 @njit(cache=True, nogil=True)
-def pair_pass(n, ng, p, sc, cells, g, rho_w, eta, viscosity, tol, max_iter, lattice_sum):
+def pair_pass(n, ng, p, sc, cells, g, rho_w, eta, viscosity, tol, max_iter, lattice_sum,
+              bed_form):
     """Density (Newton-Raphson, ``density``) then pressure and viscosity (``momentum``) of
     particles ``0..n-1`` with ``ng`` wall ghosts after them. Returns the largest number
-    of Newton iterations."""
+    of Newton iterations. ``bed_form``: ``sph.bed.BED_*``; a pair form needs ``p.b`` of the
+    fluid particles at these positions."""
     n_all = n + ng
     build_cells(p.x, n_all, cells)
     gather_sorted(n_all, cells.order, p.x, sc.xs)
     gather_sorted(n_all, cells.order, p.m, sc.ms)
-    it = summation_density(n, p, sc, cells, tol, max_iter, lattice_sum)
+    it = summation_density(n, n_all, p, sc, cells, tol, max_iter, lattice_sum)
     sync_ghosts(n, ng, p, sc)
     cell_max_h(n_all, p.h, cells)
     pair_coefficients(n_all, p, sc, g, rho_w)
     gather_pair_fields(n, n_all, cells.order, p, sc)
-    internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, viscosity)
+    internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, viscosity, bed_form)
     return it
