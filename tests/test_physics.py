@@ -71,8 +71,7 @@ def _bed(x, dxb=0.5, hb=0.65):
     xb = -3.0 + np.arange(60) * dxb
     b_bp = 0.1 + 0.03 * xb
     n_bp = np.full_like(xb, 0.02)
-    return _bed_sums(x, BedLine(xb[0], dxb, hb, b_bp, n_bp, np.zeros(xb.size, np.bool_),
-                                     np.zeros(xb.size)))
+    return _bed_sums(x, BedLine(xb[0], dxb, hb, b_bp, n_bp, np.zeros(xb.size, np.bool_)))
 
 
 def _bed_sums(x, bed):
@@ -103,36 +102,10 @@ def test_flat_stretches_skip_the_sums_with_the_same_values():
     x = np.linspace(0.0, 35.0, 301)
     out = []
     for flat in (np.zeros(xb.size, np.bool_), flat_bottom(b_bp, n_bp, dxb, hb)):
-        out.append(_bed_sums(x, BedLine(xb[0], dxb, hb, b_bp, n_bp, flat, np.zeros(xb.size))))
+        out.append(_bed_sums(x, BedLine(xb[0], dxb, hb, b_bp, n_bp, flat)))
     assert flat_bottom(b_bp, n_bp, dxb, hb).sum() > 40
     for full, fast in zip(*out):
         np.testing.assert_allclose(fast, full, atol=1e-15)
-
-
-def test_bed_clearance_bounds_where_the_bed_varies():
-    """``bed_clearance``: every point within clear[k] of bottom particle k (and over the
-    bottom lattice, which covers the domain and a margin) sees the one level bed of k's
-    neighbourhood (b from the full sums equal to b_k, gradient 0), and the
-    bound is not far from tight: some point just beyond it sees the bump."""
-    from pipeline.sph.line.bottom import bed_clearance
-
-    dxb, hb = 0.5, 0.65
-    xb = -3.0 + np.arange(80) * dxb
-    b_bp = np.where(np.abs(xb - 15.0) < 3.0, 0.2 - 0.02 * (xb - 15.0) ** 2, 0.0)
-    bed = BedLine(xb[0], dxb, hb, b_bp, np.zeros_like(xb), np.zeros(xb.size, np.bool_),
-                  np.zeros(xb.size))
-    clear = bed_clearance(b_bp, dxb, hb)
-    assert np.isinf(bed_clearance(np.zeros(10), dxb, hb)).all()
-    assert (clear > 0).sum() > 30 and (clear == 0).sum() > 10
-    for k in np.nonzero(clear > 0)[0]:
-        x = np.clip(xb[k] + np.linspace(-clear[k], clear[k], 41), xb[0], xb[-1])
-        b, grad, _ = _bed_sums(x, bed)
-        np.testing.assert_allclose(b, b_bp[k], atol=1e-14)
-        np.testing.assert_allclose(grad, 0.0, atol=1e-14)
-    # tight to within the bottom kernel's reach plus two spacings
-    k = int(np.argmax(np.where(xb < 15.0, clear, -1.0) * (clear < 5.0)))
-    x = xb[k] + clear[k] + np.linspace(0.0, 2.0 * hb + 3 * dxb, 41)
-    assert np.abs(_bed_sums(x, bed)[1]).max() > 0.0
 
 
 def test_bed_at_arbitrary_positions():

@@ -50,11 +50,7 @@ def test_pressure_plus_bed_is_a_difference_of_the_surface(form):
     for the "surface" form, and that divided by the pair moment M_i = sum_j V_j K_ij
     (x_j - x_i) for the "corrected" one, computed here independently from the model's rho,
     h, beta and b (to 1e-9 relative: the sums' round-off), so a level surface is still
-    whatever the particles' positions (and the corrected form is exact for a linear one).
-    A particle whose bed is level within ``CLEAR_SUPPORTS`` search radii has the flat-bed
-    scene's variational pressure -g / rho_w sum_j m_j K_ij instead; both kinds are checked."""
-    from pipeline.sph.bed import CLEAR_SUPPORTS
-
+    whatever the particles' positions (and the corrected form is exact for a linear one)."""
     sim = Simulation(_cliff(form, artificial_viscosity=False), progress=False)
     m = sim.model
     p = m.p
@@ -67,20 +63,13 @@ def test_pressure_plus_bed_is_a_difference_of_the_surface(form):
     g, rw = m.g, m.rho_w
     eta = rho / rw + b
     vol = p.m[:n] / rho
-    radius = 2.0 * np.maximum(h, m.cells.reach[m.cells.cell_of[:n]])
-    level = p.bed_clear[:n] > CLEAR_SUPPORTS * radius
-    # the cliff at 5 m: pair form within about 1 m of it, variational pressure beyond
-    assert level[20:80].sum() >= 10 and (~level[20:80]).sum() >= 10
     for i in range(20, 80):                      # away from the walls' images
         r = x[i] - x
         j = (r != 0.0) & (np.abs(r) < 2.0 * np.maximum(h[i], h))
         k = 0.5 * (_dw(r[j], h[i]) / beta[i] + _dw(r[j], h[j]) / beta[j])
-        if level[i]:
-            a = -g / rw * np.sum(p.m[:n][j] * k)
-        else:
-            a = -g * np.sum(vol[j] * (eta[j] - eta[i]) * k)
-            if form == "corrected":
-                a /= np.sum(vol[j] * k * (x[j] - x[i]))
+        a = -g * np.sum(vol[j] * (eta[j] - eta[i]) * k)
+        if form == "corrected":
+            a /= np.sum(vol[j] * k * (x[j] - x[i]))
         assert p.acc[i] == pytest.approx(a, rel=1e-9, abs=1e-9 * g)
 
 

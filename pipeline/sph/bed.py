@@ -63,28 +63,21 @@ the surface level to 2.3e-11 m (point 3.2e-3 m).
 
 Both pair forms are summed in the pressure's own pair loop (``momentum.internal_acceleration``:
 each pair once, its share of A_i and M_i added to both sides; the bed part is not
-antisymmetric, so each side has its own sums), and only for the particles whose bed varies
-within ``CLEAR_SUPPORTS`` search radii (``surface_slots``, from ``p.bed_clear``, the
-bottom particles' ``line.bottom.bed_clearance``). Elsewhere the bed is one level over
-every neighbour and every neighbour's neighbour, and the particle takes the flat-bed
-scene's variational pressure, with no bed term (a lake at rest there is the flat lake's,
-still on a regular lattice; ``tests/test_wellbalanced.py`` checks both kinds). Measured on
-case 6 (the dam break over the cone, ``bench/bench_plane.py --threads 1``, dx = 0.05 m to
-2 s, one thread, 2-core machine): 19.6 s (6.5e5 particle-steps/s) against 15.5 s with
-"point"; as a second pass over all particles it took 37-38 s (3.2e5) in the same minutes.
-Flat-bed scenes have no bed term and skip the bed part of the loop (5b). Wall ghosts take
-the bed of the particle they mirror.
+antisymmetric, so each side has its own sums). Measured on case 6 (the dam break over the
+cone, ``bench/bench_plane.py --threads 1``, dx = 0.05 m to 2 s, one thread, 2-core
+machine): 22.1 s (5.6e5 particle-steps/s) against 15.5 s with "point"; as a second pass in
+which each particle summed all its neighbours it took 36.4-38.7 s (3.2e5-3.4e5) in the same
+minutes. Leaving the particles whose bed is level over two supports to the variational
+pressure saved another 5 % there but made case 4 (the bump with a jump) worse, rel. L1 of
+depth at 194 s 3.46e-3 / 2.07e-3 at dx = 0.04 / 0.02 m against 2.72e-3 / 1.31e-3: over a
+flat bed too the corrected sum is the more accurate pressure. Flat-bed scenes have no bed
+term and skip the bed part of the loop (5b). Wall ghosts take the bed of the particle they
+mirror.
 """
 from numba import njit, prange, types
 from numba.extending import overload
 
 from .geometry import add_to, point
-
-#: the pair forms leave out a particle whose bed is one constant within this many
-#: search radii (2 max(h_i, the cell's reach)): its neighbours and theirs (whose masses and
-#: densities make its pressure) stand on the same level bed, so there it is the flat-bed
-#: scene's variational pressure, with no bed term
-CLEAR_SUPPORTS = 2.5
 
 #: ``numerics.well_balanced``
 BED_POINT = 0
@@ -213,23 +206,13 @@ def _solve_impl(m, a):
 
 
 @njit(cache=True, nogil=True, parallel=True)
-def surface_slots(n, n_all, p, sc, cells):
-    """Before the pair loop of a scene with a pair form of the bed: the bed of each slot in
-    cell order (``sc.bs``; a wall ghost takes its source's) and whether the slot's particle
-    takes the form (``sc.surf_s``: a fluid particle with a bed that varies within
-    ``CLEAR_SUPPORTS`` search radii)."""
+def bed_in_cell_order(n, n_all, p, sc, cells):
+    """The bed of each slot in cell order, ``sc.bs``, before the pair loop of a scene with a
+    pair form of the bed (a wall ghost takes the bed of the particle it mirrors)."""
     b = p.b
-    h = p.h
-    clear = p.bed_clear
     src = sc.src
     bs = sc.bs
-    surf_s = sc.surf_s
-    fluid_s = sc.fluid_s
     order = cells.order
-    reach = cells.reach
-    cell_of = cells.cell_of
     for ii in prange(n_all):
         i = order[ii]
         bs[ii] = b[i] if i < n else b[src[i]]
-        radius = 2.0 * max(h[i], reach[cell_of[i]])
-        surf_s[ii] = fluid_s[ii] and not clear[i] > CLEAR_SUPPORTS * radius

@@ -22,7 +22,7 @@ from numba import njit, prange
 from .geometry import add_to_part, axpy, dim, distance, dot, gradient_norm, point, row_cells
 from .geometry import row_range, separation, store, sum_parts, unit, zero
 from .bed import BED_CORRECTED, BED_POINT, moment_add, moment_add_part, moment_sum_parts
-from .bed import moment_to_part, moment_zero, solve_moment, surface_slots
+from .bed import bed_in_cell_order, moment_to_part, moment_zero, solve_moment
 from .kernels import FAST, dw_shape
 from .neighbours import CellGrid
 from .riemann import midpoint_jump, riemann_pi, slope_along, velocity_slopes
@@ -124,8 +124,7 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
 
     With a pair form of the bed (``bed_form``, ``sph.bed``: ``BED_SURFACE`` or
     ``BED_CORRECTED``; ``BED_POINT`` leaves the bed to ``bed.add_bed_slope``) the same pairs
-    give, for the particles that take it (``bed.surface_slots``; ``p.b`` must be the bed at
-    the particles), pressure + bed = A_i = -g sum_j V_j (eta_j - eta_i) K_ij in place of the
+    give, for every fluid particle (``p.b`` must be the bed at the particles), pressure + bed = A_i = -g sum_j V_j (eta_j - eta_i) K_ij in place of the
     pressure sum, divided by the pair moment M_i = sum_j V_j K_ij (x) (x_j - x_i) for the
     corrected form. With s_ij = g V_j K_ij . e_ij (K_ij symmetric, e_ji = -e_ij) the pair
     adds -s_ij (eta_j - eta_i) e_ij to A_i and -s_ji (eta_j - eta_i) e_ij to A_j, and
@@ -182,9 +181,8 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
     bed_t = sc.bed_t
     mom_t = sc.mom_t
     bs = sc.bs
-    surf_s = sc.surf_s
     if pair_bed:
-        surface_slots(n, n_all, p, sc, cells)
+        bed_in_cell_order(n, n_all, p, sc, cells)
     inv_rw = 1.0 / rho_w
     inv_g = 1.0 / g
     for it in prange(nb * BLOCK_STRIDE):
@@ -212,7 +210,7 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
             csi = css[ii]
             a = zero(x)
             dr = 0.0
-            si = pair_bed and surf_s[ii]        # i takes the pair form of the bed
+            si = pair_bed and fi                # i takes the pair form of the bed
             etai = bs[ii] + rhoi * inv_rw if pair_bed else 0.0
             vol_i = mi / rhoi * rho_w           # V_i rho_w: s_ji = vol_i f_p
             ab = zero(x)                        # A_i
@@ -254,7 +252,7 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
                     fi_ = f
                     fj_ = f
                     if pair_bed:
-                        sj = fj and surf_s[jj]
+                        sj = fj
                         if si or sj:
                             deta = bs[jj] + rhos[jj] * inv_rw - etai
                             if si:              # the pressure's share goes to A_i
@@ -290,7 +288,7 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
             while b_hi < nb and bounds[b_hi] <= ii:
                 b_hi += 1
             ai_ = sum_parts(acc_t, 0, b_hi, ii)
-            if pair_bed and surf_s[ii]:
+            if pair_bed:
                 ab = sum_parts(bed_t, 0, b_hi, ii)
                 if corrected:
                     ab = solve_moment(moment_sum_parts(x, mom_t, 0, b_hi, ii), ab)

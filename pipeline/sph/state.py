@@ -71,8 +71,6 @@ STATE = (
     Field("b", "m", "bed elevation at the particle"),
     Field("grad_b", "1", "bed gradient at the particle", vector=True),
     Field("nman", "s m-1/3", "Manning roughness at the particle"),
-    Field("bed_clear", "m", "distance within which the bed about the particle is one "
-          "constant (line.bottom.bed_clearance)"),
     Field("conc", "1", "tracer concentration", per_tracer=True),
 )
 
@@ -99,8 +97,6 @@ SCRATCH = (
     Field("drho_t", "kg m-2 s-1", "each block's share of the pair density rates, in cell order",
           per_thread=True),
     Field("bs", "m", "bed elevation in cell order (ghosts take their source's)"),
-    Field("surf_s", "", "takes the pair form of the bed term (sph.bed.surface_slots), in "
-          "cell order", dtype=np.bool_),
     Field("bed_t", "m s-2", "each block's share of the surface sums A_i of the pair form of "
           "the bed, in cell order", vector=True, per_thread=True),
     Field("mom_t", "1", "each block's share of the pair moments M_i of the corrected bed "

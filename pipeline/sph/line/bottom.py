@@ -29,14 +29,14 @@ import numpy as np
 from ..kernels import dw_shape, w_shape
 
 #: The bottom particles: x_bp = x0 + k dx (k = 0 .. nb-1), smoothing length h, bed b and
-#: roughness n at each, ``flat`` (see ``flat_bottom``) and ``clear`` (see ``bed_clearance``).
-BedLine = namedtuple("BedLine", "x0 dx h b n flat clear")
+#: roughness n at each, and ``flat`` (see ``flat_bottom``).
+BedLine = namedtuple("BedLine", "x0 dx h b n flat")
 
 
 @njit(cache=True, nogil=True, parallel=True)
 def bed_at_particles(n, p, bed):
-    """Fill ``p.b``, ``p.grad_b``, ``p.nman`` and ``p.bed_clear`` of particles 0..n-1 from
-    the bottom particles ``bed`` (a ``BedLine``).
+    """Fill ``p.b``, ``p.grad_b`` and ``p.nman`` of particles 0..n-1 from the bottom particles
+    ``bed`` (a ``BedLine``).
 
     ``flat[k]`` (see ``flat_bottom``) marks bottom particles whose whole kernel
     neighbourhood has one bed and one roughness: there the sums are exactly b_k, 0 and n_k
@@ -51,8 +51,6 @@ def bed_at_particles(n, p, bed):
     b_bp = bed.b
     n_bp = bed.n
     flat = bed.flat
-    clear = bed.clear
-    bed_clear = p.bed_clear
     b = p.b
     dbdx = p.grad_b
     nman = p.nman
@@ -62,7 +60,6 @@ def bed_at_particles(n, p, bed):
     for i in prange(n):
         xi = x[i]
         kc = int(math.floor((xi - xb0) / dxb + 0.5))
-        bed_clear[i] = clear[kc] if 0 <= kc < nb else 0.0
         if 0 <= kc < nb and flat[kc]:
             b[i] = b_bp[kc]
             dbdx[i] = 0.0
@@ -106,8 +103,7 @@ def bed_line(x0, dxb, hb, b_bp, n_bp):
     """The ``BedLine`` of bottom particles x0 + k dxb with bed ``b_bp`` and roughness ``n_bp``."""
     b_bp = np.asarray(b_bp, float)
     n_bp = np.asarray(n_bp, float)
-    return BedLine(float(x0), float(dxb), float(hb), b_bp, n_bp, flat_bottom(b_bp, n_bp, dxb, hb),
-                   bed_clearance(b_bp, dxb, hb))
+    return BedLine(float(x0), float(dxb), float(hb), b_bp, n_bp, flat_bottom(b_bp, n_bp, dxb, hb))
 
 
 def flat_bottom(b_bp, n_bp, dxb, hb):
@@ -121,37 +117,6 @@ def flat_bottom(b_bp, n_bp, dxb, hb):
         flat[k] = (lo == k - r and hi == k + r + 1 and np.ptp(b_bp[lo:hi]) == 0.0
                    and np.ptp(n_bp[lo:hi]) == 0.0)
     return flat
-
-
-def level_windows(b_bp, r):
-    """level[k]: the bed is the same over the bottom particles k +- r along every axis that
-    are on the lattice (``bed_at_particles`` sums over those only). Any number of
-    dimensions."""
-    from scipy.ndimage import maximum_filter, minimum_filter
-
-    b_bp = np.asarray(b_bp, float)
-    size = 2 * r + 1
-    hi = maximum_filter(b_bp, size=size, mode="nearest")
-    lo = minimum_filter(b_bp, size=size, mode="nearest")
-    return hi == lo
-
-
-def bed_clearance(b_bp, dxb, hb):
-    """clear[k] (m): every point within this distance (along each axis) of bottom particle
-    k sees a bed that is one constant over its whole kernel (its nearest bottom particle's
-    window of ``flat_bottom``'s width is level). With d the index distance (Chebyshev) from
-    k to the nearest bottom particle whose window is not level, clear = (d - 1) dxb: a point
-    within R of a fluid particle nearest to k is nearest to a bottom particle within
-    R / dxb + 1 of k. Infinite where the whole bed is level. ``sph.bed.add_bed_surface``
-    skips particles whose neighbourhood is that far from any bed that varies."""
-    from scipy.ndimage import distance_transform_cdt
-
-    r = int(math.ceil(2.0 * hb / dxb)) + 2
-    level = level_windows(b_bp, r)
-    if level.all():
-        return np.full(level.shape, np.inf)
-    d = distance_transform_cdt(level, metric="chessboard").astype(float)
-    return np.maximum(d - 1.0, 0.0) * dxb
 
 
 #: sub-samples per bottom cell (per axis in a plane) of ``cell_means``

@@ -17,18 +17,15 @@ import numpy as np
 from numba import njit, prange
 
 from ..kernels import dw_shape, w_shape
-from ..line.bottom import bed_clearance
 
 #: Bottom particles (x0 + kx dx, y0 + ky dx), kx < b.shape[1], ky < b.shape[0]; smoothing
-#: length h; bed ``b`` and roughness ``n`` as (ny, nx) arrays; ``flat`` (see ``flat_bottom``)
-#: and ``clear`` (``line.bottom.bed_clearance``).
-BedPlane = namedtuple("BedPlane", "x0 y0 dx h b n flat clear")
+#: length h; bed ``b`` and roughness ``n`` as (ny, nx) arrays; ``flat`` (see ``flat_bottom``).
+BedPlane = namedtuple("BedPlane", "x0 y0 dx h b n flat")
 
 
 @njit(cache=True, nogil=True, parallel=True)
 def bed_at_particles(n, p, bed):
-    """Fill ``p.b``, ``p.grad_b``, ``p.nman`` and ``p.bed_clear`` of particles 0..n-1 from
-    ``bed``."""
+    """Fill ``p.b``, ``p.grad_b`` and ``p.nman`` of particles 0..n-1 from ``bed``."""
     x0 = bed.x0
     y0 = bed.y0
     dxb = bed.dx
@@ -36,8 +33,6 @@ def bed_at_particles(n, p, bed):
     b_bp = bed.b
     n_bp = bed.n
     flat = bed.flat
-    clear = bed.clear
-    bed_clear = p.bed_clear
     b = p.b
     grad_b = p.grad_b
     nman = p.nman
@@ -50,9 +45,7 @@ def bed_at_particles(n, p, bed):
         yi = x[i, 1]
         kcx = int(math.floor((xi - x0) / dxb + 0.5))
         kcy = int(math.floor((yi - y0) / dxb + 0.5))
-        inside = 0 <= kcx < nbx and 0 <= kcy < nby
-        bed_clear[i] = clear[kcy, kcx] if inside else 0.0
-        if inside and flat[kcy, kcx]:
+        if 0 <= kcx < nbx and 0 <= kcy < nby and flat[kcy, kcx]:
             b[i] = b_bp[kcy, kcx]
             grad_b[i, 0] = 0.0
             grad_b[i, 1] = 0.0
@@ -130,7 +123,7 @@ def bed_plane(x0, y0, dxb, hb, b_bp, n_bp):
     b_bp = np.ascontiguousarray(b_bp, float)
     n_bp = np.ascontiguousarray(n_bp, float)
     return BedPlane(float(x0), float(y0), float(dxb), float(hb), b_bp, n_bp,
-                    flat_bottom(b_bp, n_bp, dxb, hb), bed_clearance(b_bp, dxb, hb))
+                    flat_bottom(b_bp, n_bp, dxb, hb))
 
 
 #: sub-samples per axis of a bottom cell in ``cell_means``
