@@ -5,8 +5,9 @@ walls, cell list, density Newton-Raphson, pair force, bed, kicks, checks, the wh
 
 Runs case 6 (du0) at dx to t, then times each phase at that state: the least of 15 repeats,
 in ms (the state is not advanced; each phase is repeated on the same arrays). Measured
-2026-12-15 on the 2-core machine at load ~1.3, one thread: density 8.3-8.9 ms, pair force
-18.9-19.9 ms, the whole update 30.5-33.3 ms (28,400 particles, 6,824 wall ghosts).
+2026-12-15 (0.3.1, default corrected bed term, its sums inside the pair force), t = 1 s,
+27,800 particles and 6,708 wall ghosts: one thread density 8.9 ms, pair force 24.5 ms, the
+whole update 37.2 ms; two threads 4.4 / 19.4 / 20.2 ms.
 """
 import argparse
 import pathlib

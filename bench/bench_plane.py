@@ -6,10 +6,11 @@ the conical mound) on one and two threads, beside 5b in 1D.
 Each run is a process of its own with NUMBA_NUM_THREADS set (kernels from numba's cache;
 a short warm-up run is not timed). Target (issue 8): >= 1e6 particle-steps/s on one core
 and >= 1.6x that on two. Particle-steps are the steps times the mean of the particle counts
-at the start and the end (splitting adds particles). Measured 2026-12-15, idle 2-core
-machine, this script: with splitting 6.9e5 (1 thread) / 1.06e6 (2 threads); the commit
-before (each pair computed from both sides, cells of 2 h0) 4.8e5 / 6.4e5 in the same
-minutes; 5b (1D) 7.8e6 / 1.1e7 (before 6.8e6 / 1.0e7).
+at the start and the end (splitting adds particles). Measured (2-core machine, this
+script, alternating with the commit before): 0.3.1 with the default corrected bed term
+5.6e5-5.9e5 (1 thread) / 7.8e5 (2 threads), c2191ac 3.1e5-3.2e5 / 4.0e5-4.3e5; the
+point bed term (--set numerics.well_balanced=point) 6.6e5 (1 thread); 5b (1D) 6.4e6-6.5e6 /
+7.0e6-7.1e6 (c2191ac 5.8e6-6.9e6 / 7.2e6-8.6e6).
 """
 import argparse
 import json
