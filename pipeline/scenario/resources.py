@@ -9,9 +9,11 @@ from typing import Optional
 #: storage of one particle (state, scratch, wall ghosts, cells), measured on case 5b and
 #: case 6: about 1.1 and 1.6 KB at the start; with room to grow
 BYTES_PER_PARTICLE = {1: 1536, 2: 2048}
-#: and per thread of numba's pool: the pair-force loop's private parts (acceleration and
-#: density rate, ``sph.state`` ``acc_t``, ``drho_t``), with the same room to grow
-BYTES_PER_PARTICLE_THREAD = {1: 32, 2: 48}
+#: and per thread of numba's pool: the pair-force loop's private parts (acceleration,
+#: density rate and the bed term's surface sums and pair moments, ``sph.state`` ``acc_t``,
+#: ``drho_t``, ``bed_t``, ``mom_t``: 6 floats on a line, 8 in a plane), with the same room
+#: to grow
+BYTES_PER_PARTICLE_THREAD = {1: 96, 2: 128}
 
 
 def pool_threads() -> int:
