@@ -73,6 +73,18 @@ depth at 194 s 3.46e-3 / 2.07e-3 at dx = 0.04 / 0.02 m against 2.72e-3 / 1.31e-3
 flat bed too the corrected sum is the more accurate pressure. Flat-bed scenes have no bed
 term and skip the bed part of the loop (5b). Wall ghosts take the bed of the particle they
 mirror.
+
+Dry fronts (seen, not changed): the surface differences see no water beyond a front's last
+particles, where the variational pressure pushes them into the void with their own depth.
+On the 2D dam break over a dry bed (``scenarios/dambreak_2d.toml``, dx = 0.05 m, centre
+line at 0.25 / 0.5 s) the corrected form everywhere reads 4.19 / 4.82 % in depth (front
+20 dx behind at 0.5 s) against the variational 1.34 / 1.61 % (14 dx); handing the pressure
+back to the variational sum at particles whose pair moment's least eigenvalue is below
+0.9 gave 1.67 / 1.83 % (velocity 11.9 / 4.1 % against 14.6 / 7.8 %, front 12.7 dx
+behind), below 0.7: 1.83 / 2.32 % (front 11.8 dx). Not kept: with the level-bed condition
+it would change only fronts on level beds (case 6 before the cone), but a moment under 0.9
+is also what disordered interior particles have (positions +-0.3 dx,
+``tests/test_wellbalanced.py``), so the rule needs a sharper sign of a free edge.
 """
 from numba import njit, prange, types
 from numba.extending import overload
