@@ -124,9 +124,9 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
 
     With a pair form of the bed (``bed_form``, ``sph.bed``: ``BED_SURFACE`` or
     ``BED_CORRECTED``; ``BED_POINT`` leaves the bed to ``bed.add_bed_slope``) the same pairs
-    give, for every fluid particle (``p.b`` must be the bed at the particles), pressure + bed = A_i = -g sum_j V_j (eta_j - eta_i) K_ij in place of the
-    pressure sum, divided by the pair moment M_i = sum_j V_j K_ij (x) (x_j - x_i) for the
-    corrected form. With s_ij = g V_j K_ij . e_ij (K_ij symmetric, e_ji = -e_ij) the pair
+    give, for every fluid particle (``p.b`` must be the bed at the particles),
+    pressure + bed = A_i = -g sum_j V_j (eta_j - eta_i) K_ij in place of the pressure sum,
+    divided by the pair moment M_i = sum_j V_j K_ij (x) (x_j - x_i) for the corrected form. With s_ij = g V_j K_ij . e_ij (K_ij symmetric, e_ji = -e_ij) the pair
     adds -s_ij (eta_j - eta_i) e_ij to A_i and -s_ji (eta_j - eta_i) e_ij to A_j, and
     -s_ij / g e (x) d to M_i, -s_ji / g e (x) d to M_j: each particle's sums come out of the
     one pass (``sc.bed_t``, ``sc.mom_t`` in parts like ``sc.acc_t``).
@@ -249,28 +249,26 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
                             (rhoi + rhos[jj]) * math.sqrt(r2 + eta2))
                         f += pi_ij * 0.5 * (dwi + dwj)
                     mj = ms[jj]
-                    fi_ = f
-                    fj_ = f
-                    if pair_bed:
-                        sj = fj
-                        if si or sj:
-                            deta = bs[jj] + rhos[jj] * inv_rw - etai
-                            if si:              # the pressure's share goes to A_i
-                                fi_ = f - fp
-                                s_ij = mj / rhos[jj] * rho_w * fp
-                                ab = axpy(ab, -s_ij * deta, e)
-                                if corrected:
-                                    mom = moment_add(mom, -s_ij * inv_g, e, d)
-                            if sj:
-                                fj_ = f - fp
-                                s_ji = vol_i * fp
-                                add_to_part(bed_t, b, jj, -s_ji * deta, e)
-                                if corrected:
-                                    moment_add_part(mom_t, b, jj, -s_ji * inv_g, e, d)
-                    a = axpy(a, -mj * fi_, e)
+                    f_i = f                     # the pair's factor on i and on j: without
+                    f_j = f                     # the pressure where it goes to A instead
+                    if pair_bed and (si or fj):
+                        deta = bs[jj] + rhos[jj] * inv_rw - etai
+                        if si:
+                            f_i = f - fp
+                            s_ij = mj / rhos[jj] * rho_w * fp
+                            ab = axpy(ab, -s_ij * deta, e)
+                            if corrected:
+                                mom = moment_add(mom, -s_ij * inv_g, e, d)
+                        if fj:
+                            f_j = f - fp
+                            s_ji = vol_i * fp
+                            add_to_part(bed_t, b, jj, -s_ji * deta, e)
+                            if corrected:
+                                moment_add_part(mom_t, b, jj, -s_ji * inv_g, e, d)
+                    a = axpy(a, -mj * f_i, e)
                     dr += mj * ve * dwi
                     if fj:                      # Newton's third law: -f on j, along -e
-                        add_to_part(acc_t, b, jj, mi * fj_, e)
+                        add_to_part(acc_t, b, jj, mi * f_j, e)
                         drho_t[b, jj] += mi * ve * dwj
             if fi:
                 add_to_part(acc_t, b, ii, 1.0, a)
@@ -287,13 +285,13 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
             b_hi = 1                            # the blocks that start at or before ii
             while b_hi < nb and bounds[b_hi] <= ii:
                 b_hi += 1
-            ai_ = sum_parts(acc_t, 0, b_hi, ii)
-            if pair_bed:
+            a = sum_parts(acc_t, 0, b_hi, ii)
+            if pair_bed:                        # + A_i, or M_i^-1 A_i
                 ab = sum_parts(bed_t, 0, b_hi, ii)
                 if corrected:
                     ab = solve_moment(moment_sum_parts(x, mom_t, 0, b_hi, ii), ab)
-                ai_ = axpy(ai_, 1.0, ab)
-            store(acc, i, ai_)
+                a = axpy(a, 1.0, ab)
+            store(acc, i, a)
             drho[i] = sum_parts(drho_t, 0, b_hi, ii) * pcs[ii] * inv_gp
         else:
             store(acc, i, zero(x))
