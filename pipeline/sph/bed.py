@@ -215,16 +215,3 @@ def _solve_impl(m, a):
             return a
         return a / m
     return impl1
-
-
-@njit(cache=True, nogil=True, parallel=True)
-def bed_in_cell_order(n, n_all, p, sc, cells):
-    """The bed of each slot in cell order, ``sc.bs``, before the pair loop of a scene with a
-    pair form of the bed (a wall ghost takes the bed of the particle it mirrors)."""
-    b = p.b
-    src = sc.src
-    bs = sc.bs
-    order = cells.order
-    for ii in prange(n_all):
-        i = order[ii]
-        bs[ii] = b[i] if i < n else b[src[i]]

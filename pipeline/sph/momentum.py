@@ -22,7 +22,7 @@ from numba import njit, prange
 from .geometry import add_to_part, axpy, dim, distance, dot, gradient_norm, point, row_cells
 from .geometry import row_range, separation, store, sum_parts, unit, zero
 from .bed import BED_CORRECTED, BED_POINT, moment_add, moment_add_part, moment_sum_parts
-from .bed import bed_in_cell_order, moment_to_part, moment_zero, solve_moment
+from .bed import moment_to_part, moment_zero, solve_moment
 from .kernels import FAST, dw_shape
 from .neighbours import CellGrid
 from .riemann import midpoint_jump, riemann_pi, slope_along, velocity_slopes
@@ -57,8 +57,13 @@ def pair_coefficients(n_all, p, sc, g, rho_w):
 @njit(cache=True, nogil=True, parallel=True)
 def gather_pair_fields(n, n_all, order, p, sc):
     """The fields of the pair loop in cell order (x and m are gathered already), and which
-    slots hold fluid particles (not a wall ghost, ``>= n``, a buffer or an inactive one)."""
+    slots hold fluid particles (not a wall ghost, ``>= n``, a buffer or an inactive one).
+    The bed too (``sc.bs``, for the pair forms of the bed term): a wall ghost takes the bed of
+    the particle it mirrors."""
     v = p.v
+    b = p.b
+    src = sc.src
+    bs = sc.bs
     rho = p.rho
     kind = p.kind
     inv_h = sc.inv_h
@@ -77,6 +82,7 @@ def gather_pair_fields(n, n_all, order, p, sc):
         ihs[idx] = inv_h[j]
         pcs[idx] = pc[j]
         css[idx] = csnd[j]
+        bs[idx] = b[j] if j < n else b[src[j]]
         fluid_s[idx] = j < n and kind[j] == 0
 
 
@@ -181,8 +187,6 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
     bed_t = sc.bed_t
     mom_t = sc.mom_t
     bs = sc.bs
-    if pair_bed:
-        bed_in_cell_order(n, n_all, p, sc, cells)
     inv_rw = 1.0 / rho_w
     inv_g = 1.0 / g
     for it in prange(nb * BLOCK_STRIDE):
