@@ -132,8 +132,9 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
     ``BED_CORRECTED``; ``BED_POINT`` leaves the bed to ``bed.add_bed_slope``) the same pairs
     give, for every fluid particle (``p.b`` must be the bed at the particles),
     pressure + bed = A_i = -g sum_j V_j (eta_j - eta_i) K_ij in place of the pressure sum,
-    divided by the pair moment M_i = sum_j V_j K_ij (x) (x_j - x_i) for the corrected form. With s_ij = g V_j K_ij . e_ij (K_ij symmetric, e_ji = -e_ij) the pair
-    adds -s_ij (eta_j - eta_i) e_ij to A_i and -s_ji (eta_j - eta_i) e_ij to A_j, and
+    divided by the pair moment M_i = sum_j V_j K_ij (x) (x_j - x_i) for the corrected form.
+    With s_ij = g V_j K_ij . e_ij (K_ij symmetric, e_ji = -e_ij) the pair adds
+    -s_ij (eta_j - eta_i) e_ij to A_i and -s_ji (eta_j - eta_i) e_ij to A_j, and
     -s_ij / g e (x) d to M_i, -s_ji / g e (x) d to M_j: each particle's sums come out of the
     one pass (``sc.bed_t``, ``sc.mom_t`` in parts like ``sc.acc_t``).
 
