@@ -9,4 +9,4 @@ from importlib.metadata import PackageNotFoundError, version as _version
 try:
     __version__ = _version("pipeline")
 except PackageNotFoundError:  # running from a source tree without install
-    __version__ = "0.3.1"
+    __version__ = "0.3.2"

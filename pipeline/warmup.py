@@ -8,7 +8,7 @@ import time
 def compile_kernels():
     """Run tiny scenes that exercise every kernel, on a line and in a plane: bed, friction,
     explicit, RKL2, Chebyshev and implicit (CG) tracer diffusion, walls (ends, box sides,
-    an island), open sections, particle splitting. Returns the wall time (s)."""
+    an island), open sections, particle splitting and merging. Returns the wall time (s)."""
     from .runner import run_scene
     from .scenario.model import Scene
 
@@ -17,7 +17,8 @@ def compile_kernels():
         "name": "warmup",
         "domain": {"x": [0.0, 4.0], "left": "wall", "right": "wall"},
         "bed": {"elevation": "0.1*exp(-(x-2)**2)", "manning_n": 0.02},
-        "water": [{"x": [0.0, 2.0], "surface": 1.0}],
+        # a film beyond the dam: merging of what the front overruns
+        "water": [{"x": [0.0, 2.0], "surface": 1.0}, {"x": [2.0, 4.0], "depth": 1e-6}],
         "tracer": {"C": {"Du": 0.01, "initial": [{"x": [0.0, 1.0], "value": 1.0}]}},
         "numerics": {"dx": 0.25, "relax_time": 0.05},
         "output": {"times": [0.1], "grid_dx": 0.1},
@@ -42,7 +43,7 @@ def compile_kernels():
         "bed": {"elevation": "0.05*exp(-(x-2)**2-(y-0.5)**2)", "manning_n": 0.02},
         "walls": [{"polygon": [[2.2, 0.4], [2.6, 0.4], [2.6, 0.6], [2.2, 0.6]],
                    "fluid": "outside"}],
-        "water": [{"x": [0.0, 1.0], "depth": 0.5}],
+        "water": [{"x": [0.0, 1.0], "depth": 0.5}, {"x": [1.0, 2.0], "depth": 1e-6}],
         "tracer": {"C": {"Du": 0.01, "initial": [{"x": [0.0, 0.5], "value": 1.0}]}},
         "numerics": {"dx": 0.1},
         "output": {"times": [0.3], "grid_dx": 0.1},

@@ -15,7 +15,7 @@ import pytest
 import xarray as xr
 
 from pipeline.runner import run_to_files
-from pipeline.scenario import load_scene
+from pipeline.scenario import Scene, load_scene
 from pipeline.simulation import checkpoint as ck
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -58,7 +58,18 @@ def _interrupt_after(n):
     return save
 
 
+def _film_merging():
+    """A 1 m dam break over a 1e-6 m film carrying a tracer: film particles merge into the
+    bore (``sph.merge``) between checkpoints."""
+    return Scene.model_validate({
+        "name": "film_merging", "domain": {"x": [0.0, 50.0], "left": "wall", "right": "wall"},
+        "water": [{"x": [0.0, 25.0], "depth": 1.0}, {"x": [25.0, 50.0], "depth": 1e-6}],
+        "tracer": {"C": {"initial": [{"x": [20.0, 30.0], "value": 1.0}]}},
+        "numerics": {"dx": 0.25}, "output": {"times": [0.5, 1.0], "grid_dx": 0.25}})
+
+
 SCENES = [
+    ("1d_merging", _film_merging, None, ()),
     ("1d_open_diffusion", "case2_unit_step.toml", "du2", ("numerics.dx=400",)),
     ("2d_walls_splitting", "dambreak_2d.toml", None, ("numerics.dx=0.1",)),
     ("2d_open_implicit", "case3_disk.toml", "du1e5", ("numerics.dx=20", "output.times=[20.0]")),
@@ -69,8 +80,11 @@ SCENES = [
 
 @pytest.mark.parametrize("label,name,case,overrides", SCENES, ids=[s[0] for s in SCENES])
 def test_interrupted_run_resumes_bit_for_bit(tmp_path, monkeypatch, label, name, case, overrides):
-    scene = _scene(name, case, *overrides)
+    scene = name() if callable(name) else _scene(name, case, *overrides)
     whole = run_to_files(scene, tmp_path / "whole", progress=False)
+    if label == "1d_merging":       # merges happen after the resume point too
+        d = json.loads(open(whole["summary"]).read())["diagnostics"]
+        assert 0 < d["merged_by_output"][1] < d["merged_by_output"][-1]
     monkeypatch.setattr(ck.Checkpoints, "save", _interrupt_after(2))
     with pytest.raises(KeyboardInterrupt):
         run_to_files(scene, tmp_path / "cut", progress=False, checkpoint_every_steps=4)

@@ -6,7 +6,10 @@ Exact answer: Stoker's wet-bed dam break (h_r / h_l small tends to Ritter), whos
 all below 2 sqrt(g h_l). Before the smoothing-length floor (``numerics.h_min_factor``), the
 film particles under the bore shrank their h 1000-fold (h = h0 rho0 / rho on a line): a 1 m
 column over a 1e-4 m film (dx = 0.1 m, to 2 s) took 843,334 steps with 238 particles above
-10 m/s (up to 1,121 m/s) and was reported "completed".
+10 m/s (up to 1,121 m/s) and was reported "completed". With the floor alone (``merge = 0``)
+it took 1,906 steps and the film particles rebounded off the bore at up to 6.42 m/s; with
+the overrun film merged into the bore (``numerics.merge``, the default) it takes the dry
+bed's 201 steps, at most 4.86 m/s.
 """
 import math
 
@@ -29,33 +32,41 @@ def _film(film=1e-4, h_left=1.0, dx=0.1, t=2.0, **numerics):
         "output": {"times": [t], "grid_dx": dx}})
 
 
-def test_thin_film_under_a_dam_break_stays_bounded_and_near_stoker():
-    """1 m over a 1e-4 m film at dx = 0.1 m to 2 s: every speed within 5 % of Stoker's bound
-    2 sqrt(g h_l) (measured 6.42 against 6.26 m/s: the front particle), fewer than 5,000
-    steps (measured 1,906; a dry bed takes 201), depth within 3 % rel. L1 of Stoker over the
-    wetted region (measured 1.3 %), every particle's h at or above its floor."""
-    scene = _film()
+@pytest.mark.parametrize("merge", [100.0, 0.0], ids=["merged", "floor_only"])
+def test_thin_film_under_a_dam_break_stays_bounded_and_near_stoker(merge):
+    """1 m over a 1e-4 m film at dx = 0.1 m to 2 s, depth within 3 % rel. L1 of Stoker over
+    the wetted region, every particle's h at or above its floor:
+    - merged (the default): every speed below Stoker's bound 2 sqrt(g h_l) = 6.26 m/s
+      (measured 4.86), no more steps than the dry bed's 201 (measured 201), depth 0.32 %;
+    - the floor alone (merge = 0): within 5 % of the bound (measured 6.42: film particles
+      thrown off the bore), fewer than 5,000 steps (measured 1,906), depth 0.37 %, and
+      the floor acted."""
+    scene = _film(merge=merge)
     r = run_scene(scene, progress=False)
     assert r.status == "completed"
     u = r.particle_array("u")[:, -1]
-    assert np.nanmax(np.abs(u)) < 1.05 * 2.0 * math.sqrt(G * 1.0)
-    assert r.diagnostics["steps"] < 5000
+    if merge:
+        assert np.nanmax(np.abs(u)) < 2.0 * math.sqrt(G * 1.0)
+        assert r.diagnostics["steps"] <= 201 and r.diagnostics["merged_particles"] > 0
+    else:
+        assert np.nanmax(np.abs(u)) < 1.05 * 2.0 * math.sqrt(G * 1.0)
+        assert r.diagnostics["steps"] < 5000
+        assert max(r.diagnostics["h_floored"]) > 0   # the floor acted, and the run says so
     x = r.grid_x
     h = np.nan_to_num(r.grid_array("h")[-1])
     he = stoker(x, 2.0, h_left=1.0, h_right=1e-4, x0=25.0, g=G)[0]
     wet = he > 1e-4 * 1.01
     assert np.abs(h - he)[wet].sum() / he[wet].sum() < 0.03
-    assert max(r.diagnostics["h_floored"]) > 0       # the floor acted, and the run says so
     sml = r.particle_array("sml")[:, -1]
     assert np.nanmin(sml) >= 0.2 * 1.3 * 0.1 * (1 - 1e-9)
 
 
 def test_a_particle_far_faster_than_any_wave_stops_the_run():
-    """The same scene without the floor (h_min_factor 1e-6): the film particles under the
-    bore shoot off (62.9 m/s at step 2,430, the scene's fastest wave 6.26 m/s); the run
-    stops with step, time, particle, position, speed and what to change."""
+    """The same scene with neither the floor (h_min_factor 1e-6) nor merging: the film
+    particles under the bore shoot off (62.9 m/s at step 2,430, the scene's fastest wave
+    6.26 m/s); the run stops with step, time, particle, position, speed and what to change."""
     with pytest.raises(SimulationError) as err:
-        run_scene(_film(h_min_factor=1e-6), progress=False)
+        run_scene(_film(h_min_factor=1e-6, merge=0.0), progress=False)
     msg = str(err.value)
     assert "more than 10 times the fastest wave" in msg and "h_min_factor" in msg
     assert err.value.partial is not None and err.value.partial.status == "failed"
@@ -63,8 +74,9 @@ def test_a_particle_far_faster_than_any_wave_stops_the_run():
 
 def test_stoker_over_a_millimetre_film_does_not_stall_the_time_step():
     """Stoker 1 m / 1e-3 m at dx = 2 m in 2 km to 20 s: fewer than 2,000 steps (measured
-    815; 10,230 without the floor), depth within 4.5 % rel. L1 of Stoker (measured 3.7 %;
-    3.9 % without the floor), speeds below 2 sqrt(g h_l)."""
+    101 with the overrun film merged; 815 with the floor alone, 10,230 without it), depth
+    within 4.5 % rel. L1 of Stoker (the measure below: 3.7 % with the floor alone, 3.9 %
+    without), speeds below 2 sqrt(g h_l) (4.39 m/s; 5.43 with the floor alone)."""
     scene = Scene.model_validate({
         "name": "stoker_film", "domain": {"x": [0.0, 2000.0], "left": "wall", "right": "wall"},
         "water": [{"x": [0.0, 1000.0], "depth": 1.0}, {"x": [1000.0, 2000.0], "depth": 1e-3}],
@@ -101,20 +113,21 @@ def test_explicit_diffusion_warns_when_its_step_is_absurdly_small(du, warned):
 
 def test_thin_film_under_a_2d_dam_break():
     """The 2D box dam break (0.7 m column, dx = 0.05 m) over a 1e-4 m film instead of a dry
-    bed, to 0.5 s: it completes in fewer than 2,000 steps (measured 876; the dry bed 83),
-    every speed within 25 % of Stoker's bound 2 sqrt(g h_l) (measured 6.06 against 5.24 m/s
-    at 0.25 s, at the front: the floored film particles under the bore), the centre-line
-    depth within 3 % rel. L1 of Stoker (measured 1.3 % at 0.25 s, 1.9 % at 0.5 s; the dry
-    bed's against Ritter 1.35 / 1.61 %), and the floor acted."""
+    bed, to 0.5 s: it completes in the dry bed's steps or fewer (measured 89, as the dry
+    bed; with the floor alone, merge = 0, 873), every speed below Stoker's bound
+    2 sqrt(g h_l) (measured 4.71 against 5.24 m/s; 6.06 with the floor alone: floored film
+    particles thrown off the bore), the centre-line depth within 3 % rel. L1 of Stoker
+    (measured 1.34 % at 0.25 s, 1.93 % at 0.5 s, as with the floor alone; the dry bed's
+    against Ritter 1.34 / 1.61 %), and the overrun film merged."""
     scene = Scene.model_validate({
         "name": "film2d", "domain": {"x": [0.0, 6.0], "y": [0.0, 1.0]},
         "water": [{"x": [0.0, 2.0], "depth": 0.7}, {"x": [2.0, 6.0], "depth": 1e-4}],
         "numerics": {"dx": 0.05}, "output": {"times": [0.25, 0.5], "grid_dx": 0.05}})
     r = run_scene(scene, progress=False)
-    assert r.status == "completed" and r.diagnostics["steps"] < 2000
+    assert r.status == "completed" and r.diagnostics["steps"] <= 100
     speed = np.hypot(r.particle_array("u"), r.particle_array("v"))
-    assert np.nanmax(speed) < 1.25 * 2.0 * math.sqrt(G * 0.7)
-    assert max(r.diagnostics["h_floored"]) > 0
+    assert np.nanmax(speed) < 2.0 * math.sqrt(G * 0.7)
+    assert r.diagnostics["merged_particles"] > 0
     x = r.grid_x
     iy = int(np.argmin(np.abs(r.grid_y - 0.5)))
     for k, t in enumerate(r.times):

@@ -187,6 +187,7 @@ BAD = [
     ("dx = 0.5", "dx = 20.0", "numerics.dx", "20.0"),
     ("times = [1.0]", "times = [1.0]\nt_end = 0.5", "output.times", "[1.0]"),
     ("[case.numerics]", "[case.numerics]\ncfl = 1.5", "numerics.cfl", "1.5"),
+    ("[case.numerics]", "[case.numerics]\nmerge = 1.5", "numerics.merge", "mass ratio >= 2"),
     ("[case.tracer.C]", "[case.tracer.time]", "tracer.time", '"time"'),
     ("x = [0.0, 10.0]", "x = [10.0, 0.0]", "domain.x", "[10.0, 0.0]"),
     ("depth = 1.0", "depth = 1.0\nsurface = 1.0", "water[0]", "surface = 1.0"),

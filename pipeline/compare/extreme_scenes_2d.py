@@ -319,11 +319,11 @@ LAKE_REASON = (
     "10, 15, 20 s, the fastest particles on the shoreline ring (r = 1.15 m, h = 0.012 m, "
     "eta down to 0.118 m at 20 s against 0.15); relaxed start (relax_time = 2 s) 5.3e-3, "
     "3.1e-3, 5.1e-3, 1.0e-2 m/s; the 1D bump meets 5e-3")
-FILM_2D = (
-    "as on a line (the 1D row's FILM_REBOUND): a film particle (1e-6 of a deep particle's "
-    "mass, h = 2.6e-6 m) overrun by the bore leaves it at 7.80 m/s against the exact bound "
-    "2 sqrt(g h_l) = 6.26 (+5 % allowed); 230 film particles (4e-7 of the mass) move across at "
-    "up to 1.9 m/s; the depth error 0.042 meets its bound; 1D on the same scene: 7.08 m/s")
+# the 1e-6 row failed as on a line until the overrun film was merged (numerics.merge): a film
+# particle (1e-6 of a deep particle's mass, h = 2.6e-6 m) overrun by the bore left it at 7.80
+# m/s against the bound 2 sqrt(g h_l) = 6.26 (+5 % allowed), in 1,769 steps; now 5.84 m/s
+# in 159, the depth error 0.040 (was 0.041). The 1e-3 row: 0.048 -> 0.046, 1,508 -> 623
+# steps, rms v 9.9e-3 -> 1.1e-2 m/s (bound 0.031).
 BORE_005_2D = (
     "the 2D bore does not converge as the 1D one: centre-line depth error / change 0.054 at "
     "dx = 0.1 m and 0.049 at 0.05 (1D on the same scene 0.032 and 0.021), the same 0.054 in a "
@@ -365,16 +365,16 @@ def rows_2d(Row):
         # gives 0.025 / 0.029 / 0.040 / 0.032 / 0.035 (h_r / h_l = 0 / 1e-6 / 1e-3 / 0.05 / 0.5),
         # the 2D one 0.039 / 0.042 / 0.047 / 0.054 / 0.038; the bound 0.05 is 1.25 times the
         # worst 1D number. At 0.99 the change is 0.01 m and its smearing over the bore's few
-        # dx dominates: 1D 0.079, 2D 0.095, bound 0.1 (1.25 times 1D). At 1e-3, 238 film
-        # particles (7e-4 of the mass) overrun by the bore move across at up to 1.2 m/s
-        # (exact 0): their mass-weighted rms v is 8.8e-3 m/s
+        # dx dominates: 1D 0.079, 2D 0.095, bound 0.1 (1.25 times 1D). At 1e-3, film
+        # particles (7e-4 of the mass) beside the bore move across at up to 1.5 m/s
+        # (exact 0): their mass-weighted rms v is 1.1e-2 m/s
         *[Row("2D dam break", f"h_r / h_l = {q:g} (2D channel)", _dambreak2(q),
               _check_dambreak2(b), "24 m x 0.5 m channel (5 rows), dam at 12 m, t = 1.5 s, "
               f"dx = 0.1 m: centre-line sum |h - exact| / sum |exact - h(0)| <= {b:g} (1D on the "
               f"same scene {e1}), every speed within 5 % of 2 sqrt(g h_l), mass-weighted rms v "
               "<= 1 % of sqrt(g h_l) (exact v = 0), volume to 1e-12",
               tags={"known_failure": True, "reason": reason} if reason else {})
-          for q, b, e1, reason in ((0.0, 0.05, 0.025, None), (1e-6, 0.05, 0.029, FILM_2D),
+          for q, b, e1, reason in ((0.0, 0.05, 0.025, None), (1e-6, 0.05, 0.029, None),
                                    (1e-3, 0.05, 0.040, None), (0.05, 0.05, 0.032, BORE_005_2D),
                                    (0.5, 0.05, 0.035, None), (0.99, 0.1, 0.079, None))],
         Row("2D wetting and drying", "sloshing in a paraboloid (Thacker, 2D)", _thacker2(),

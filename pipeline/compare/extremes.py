@@ -56,20 +56,23 @@ class Row:
     tags: dict = field(default_factory=dict)
 
 
-#: why the dam break h_r / h_l = 1e-6 fails (traced by following one film particle, dx = 0.1 m):
-#: a film particle (m = 1e-4) held at its floor h = 0.2 h0 = 0.026 m sums the deep front
-#: particle (m = 100, h = 3.25 m) as a point mass in its own small kernel: at closest approach
-#: its depth reads 0.56 m beside a deep particle of 0.027 m. The viscosity (approaching pairs
-#: only) stops the approach and the stored g d / 2 is given back as they part: 0.63 -> 7.30
-#: m/s in 0.02 s, off a front moving at 4.97 m/s (beta is 1 at the floor, as it should be; the
-#: time step is not the cause). Tried and not kept: summing a heavier neighbour with the
-#: kernel at 0.1 of its h (7.5 -> 6.05 m/s at 6 s, but 6.56-6.68 m/s at 2 s, the depth error
-#: 0.009 -> 0.013 and the 0.05 row's overshoot 9.7 -> 12.8 %; 0.2 or 1 of its h puts the
-#: 1e-3, 0.05 and 0.99 rows over their bounds); a floor h_i >= 0.1-0.5 of the heavier
-#: neighbours' h (the 1e-3 row to 0.022-0.025, bound 0.02).
-FILM_REBOUND = ("1e-6 m film particles overrun by the bore rebound off it up to 20 % faster "
-                "than 2 sqrt(g h_l): each deep particle is a point mass in their kernel held at "
-                "0.2 h0 (0.01 % of the mass); h_min_factor = 1 meets the bound")
+# The dam break h_r / h_l = 1e-6 failed until the overrun film was merged into the bore
+# (numerics.merge, sph.merge; measured at dx = 0.1 m, 6 s): max |u| 7.52 m/s against the exact
+# bound 6.26 (+5 % allowed), 6,894 steps; now 5.33 m/s, 598 steps (the dry bed's), depth
+# error / change 0.009 either way. The cause, traced by following one film particle: held at
+# its floor h = 0.2 h0 = 0.026 m, it summed the deep front particle (m = 100, h = 3.25 m)
+# as a point mass in its own small kernel: at closest approach its depth read 0.56 m beside
+# a deep particle of 0.027 m. The viscosity (approaching pairs only) stopped the approach
+# and the stored g d / 2 was given back as they parted: 0.63 -> 7.30 m/s in 0.02 s, off a
+# front moving at 4.97 m/s. Tried before and not kept: summing a heavier neighbour with the
+# kernel at 0.1 of its h (7.5 -> 6.05 m/s at 6 s, but 6.56-6.68 m/s at 2 s, the depth error
+# 0.009 -> 0.013 and the 0.05 row's overshoot 9.7 -> 12.8 %; 0.2 or 1 of its h puts the
+# 1e-3, 0.05 and 0.99 rows over their bounds); a floor h_i >= 0.1-0.5 of the heavier
+# neighbours' h (the 1e-3 row to 0.022-0.025, bound 0.02). The merge costs the 1e-3 row
+# some sharpness at the bore: 0.013 -> 0.016 (bound 0.02; the compressed film particles had
+# made a steeper front than the deep particles' 1.5 m spacing there), in 598 steps instead
+# of 5,164 (merge = 100 or 1,000 alike; merging by the film particle's own kernel only:
+# 0.019).
 
 
 ROWS: list[Row] = [
@@ -97,15 +100,14 @@ ROWS: list[Row] = [
     Row("friction", "n = 1.0 on a slope", _slope(1.0, 30.0), _check_slope, "as n = 0.1"),
     *[Row("dam break", f"h_r / h_l = {q:g}", _dambreak(q), _check_dambreak(b),
           "sum |h - exact| / sum |exact - h(0)| <= bound at dx = 0.1 m, every |u| within 5 % "
-          f"of 2 sqrt(g h_l), volume to 1e-12; bound {b:g}",
-          tags={"known_failure": True, "reason": FILM_REBOUND} if q == 1e-6 else {})
+          f"of 2 sqrt(g h_l), volume to 1e-12; bound {b:g}")
       for q, b in ((0.0, 0.02), (1e-6, 0.02), (1e-3, 0.02), (0.05, 0.02), (0.5, 0.02),
                    (0.99, 0.05))],
-    # film particles of 1e-6 m overrun by the bore (FILM_REBOUND). Holding h at h0
-    # (h_min_factor = 1) keeps them at 6.40 m/s, 5 times fewer steps, depth error 1.3 %:
-    Row("dam break", "h_r / h_l = 1e-6, h_min_factor = 1",
+    # without merging, film particles of 1e-6 m overrun by the bore rebound off it at up to
+    # 7.5 m/s; holding h at h0 (h_min_factor = 1) keeps them at 6.40 m/s, the depth error 0.013:
+    Row("dam break", "h_r / h_l = 1e-6, no merging, h_min_factor = 1",
         {**_dambreak(1e-6), "name": "dambreak_ratio_1e-6_hmin1",
-         "numerics": {"dx": 0.1, "h_min_factor": 1.0}}, _check_dambreak(0.02),
+         "numerics": {"dx": 0.1, "h_min_factor": 1.0, "merge": 0.0}}, _check_dambreak(0.02),
         "as h_r / h_l = 1e-6"),
     Row("thin film", "1e-5 m film down a 1 % slope", _film_slope(), _check_film,
         "interior u = g S t within 2 %, no |u| above it by 5 %, depth > 0, < 20,000 steps"),

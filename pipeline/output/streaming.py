@@ -218,9 +218,10 @@ class ParticleWriter(_StreamingFile):
     @staticmethod
     def layout_for(sim):
         """"ragged" where the particle set can change (the model has open sections, or
-        the simulation splits particles)."""
+        the simulation splits or merges particles)."""
         model = getattr(sim, "model", None)
-        changes = getattr(model, "open", None) or getattr(sim, "splitting", None) is not None
+        changes = (getattr(model, "open", None) or getattr(sim, "splitting", None) is not None
+                   or getattr(sim, "merging", None) is not None)
         return "ragged" if changes else "array"
 
     def _finish(self, tmp):

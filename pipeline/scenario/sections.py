@@ -9,7 +9,7 @@
 * :class:`Physics`      ``g``, ``rho_w``
 * :class:`Numerics`     ``dx``, ``cfl``, ``dt_initial``, ``h_factor``, ``h_max_factor``,
   ``newton_tol``, ``artificial_viscosity``, ``max_steps``, ``relax_time``, ``diffusion``, ``split``,
-  ``well_balanced``
+  ``merge``, ``well_balanced``
 * :class:`Output`       ``times``, ``grid_dx``, ``t_end``, ``interpolation``, ``receptor_dt``
 * :class:`OpenBoundary` what an open section imposes (time series); :class:`Boundaries`
 
@@ -95,6 +95,16 @@ def _check_range(v: tuple[float, float]) -> tuple[float, float]:
 
 
 XRange = Annotated[tuple[Finite, Finite], AfterValidator(_check_range)]
+
+
+def _check_merge_ratio(v: float) -> float:
+    if 0.0 < v < 2.0:
+        raise ValueError("expected 0 (never merge) or a mass ratio >= 2 (a particle merges "
+                         "only into one at least this many times heavier)")
+    return v
+
+
+MergeRatio = Annotated[NonNegative, AfterValidator(_check_merge_ratio)]
 
 
 def _check_name(v: str) -> str:
@@ -239,6 +249,10 @@ class Numerics(_Model):
     #: in a plane, split a fluid particle into seven once its spacing sqrt(m / rho) exceeds
     #: ``split`` times the initial dx (Vacondio et al. 2012); 0: never. Ignored on a line.
     split: NonNegative = 1.5
+    #: merge a fluid particle into a neighbour at least ``merge`` times heavier once the
+    #: heavier ones hold more than half of its depth sum (thin water overrun by a bore;
+    #: ``sph.merge``); 0: never
+    merge: MergeRatio = 100.0
     #: the bed term: the paper's bed gradient at the particle ("point"), the bed in the
     #: pressure's pair sum, a difference of the free surface between neighbours ("surface",
     #: well-balanced over any bed), or that sum renormalised by its pair moment so a linear

@@ -105,7 +105,7 @@ def save(sim, directory):
         "times": list(sim.times), "terms": list(sim.terms),
         "diagnostics": sim.diagnostics, "wall_elapsed": _time.perf_counter() - sim.wall0,
         "files_wall": sim.files_wall,
-        "model": sim.model, "splitting": sim.splitting,
+        "model": sim.model, "splitting": sim.splitting, "merging": sim.merging,
         "callbacks": sim.callbacks, "writers": writers,
     }
     part = tmp / (STATE + ".part")
@@ -153,6 +153,7 @@ def restore(sim, directory):
               file=sys.stderr)
     sim.model = state["model"]
     sim.splitting = state["splitting"]
+    sim.merging = state["merging"]
     sim.callbacks = state["callbacks"]
     for k in ("step", "time", "stop_index", "times", "terms", "diagnostics"):
         setattr(sim, k, state[k])

@@ -44,6 +44,8 @@ class Diagnostics:
         d.setdefault("h_floored", []).append(int((held & low).sum()))
         if getattr(sim, "splitting", None) is not None:       # parents split so far
             d.setdefault("split_by_output", []).append(int(sim.splitting.count))
+        if getattr(sim, "merging", None) is not None:         # particles merged so far
+            d.setdefault("merged_by_output", []).append(int(sim.merging.count))
         d.setdefault("n_fluid", []).append(int(f.sum()))
         d.setdefault("wall_s_at_output", []).append(_time.perf_counter() - sim.wall0)
         # of which in writing files (the writers of earlier outputs, checkpoints): the

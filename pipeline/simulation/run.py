@@ -23,6 +23,7 @@ from .relaxation import surface_error
 from .releases import install_spill
 from .walls import fluid_mask
 from .schedules import SpecifiedTimes
+from .merging import scene_merging
 from .splitting import scene_splitting
 
 SERIAL_BELOW = 4000  # particles; below this a run uses one numba thread
@@ -62,6 +63,7 @@ class Simulation:
         for w in self.model.warnings:           # said once, at the start, and in run.json
             print(f"warning: {scene.name}: {w}", file=sys.stderr)
         self.splitting = scene_splitting(self.model)
+        self.merging = scene_merging(self.model, self.splitting)
         self.cfl = float(scene.numerics.cfl)
         self.dt_initial = scene.numerics.dt_initial
         self.max_steps = int(scene.numerics.max_steps)
@@ -217,6 +219,8 @@ class Simulation:
         m.update()
         m.half_kick(dt)
         m.diffusion.after_step(m, dt)
+        if self.merging is not None:
+            self.merging(m)             # at the positions of the update's cell list
         self.time += dt
         self.step += 1
 
@@ -346,3 +350,7 @@ class Simulation:
             d["split_particles"] = int(self.splitting.count)
             if self.splitting.count and "particle_splitting" not in self.terms:
                 self.terms.append("particle_splitting")
+        if self.merging is not None:
+            d["merged_particles"] = int(self.merging.count)
+            if self.merging.count and "particle_merging" not in self.terms:
+                self.terms.append("particle_merging")
