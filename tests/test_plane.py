@@ -86,6 +86,21 @@ def test_square_lattice_is_stable_at_the_plane_default_h():
     assert v13 > 100 * v12
 
 
+def test_plane_floor_on_h_keeps_the_next_row():
+    """A plane's default h_min_factor is 0.6 (0.2 on a line; a scene's own value is kept):
+    0.6 h0 = 0.72 dx keeps the next row of a lattice squeezed along x in the support, where
+    0.42 h0 would not (the extremes matrix's 2D bore over h_r / h_l = 0.05 is the check)."""
+    spec = {"name": "s", "domain": {"x": [0.0, 5.0], "y": [0.0, 1.0]},
+            "water": [{"x": [0.0, 5.0], "depth": 1.0}], "numerics": {"dx": 0.1},
+            "output": {"times": [1.0]}}
+    num = Scene.model_validate(spec).numerics
+    assert num.h_min_factor == 0.6 and 2.0 * num.h_min_factor * num.h_factor > 1.0
+    spec["numerics"]["h_min_factor"] = 0.3
+    assert Scene.model_validate(spec).numerics.h_min_factor == 0.3
+    del spec["domain"]["y"], spec["numerics"]["h_min_factor"]
+    assert Scene.model_validate(spec).numerics.h_min_factor == 0.2
+
+
 def test_plane_bed_gradient_is_exact():
     m = build_model(_box(bed={"elevation": "0.03 * x - 0.02 * y"},
                          water=[{"x": [0.0, 2.0], "surface": 1.0}]))

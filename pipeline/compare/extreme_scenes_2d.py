@@ -313,7 +313,7 @@ def _check_long2(r, scene):
 
 
 # ---- the rows --------------------------------------------------------------------------
-#: measured reasons of the known failures (strict xfails in tests/test_extremes_matrix.py)
+#: why the paper's point bed term fails the 2D lake at rest with a dry mound crest (measured)
 LAKE_REASON = (
     "2D shoreline not at rest: plain start max |v| 1.3e-2, 1.2e-2, 8.7e-2, 1.9e-2 m/s at 5, "
     "10, 15, 20 s, the fastest particles on the shoreline ring (r = 1.15 m, h = 0.012 m, "
@@ -323,13 +323,15 @@ LAKE_REASON = (
 # particle (1e-6 of a deep particle's mass, h = 2.6e-6 m) overrun by the bore left it at 7.80
 # m/s against the bound 2 sqrt(g h_l) = 6.26 (+5 % allowed), in 1,769 steps; now 5.84 m/s
 # in 159, the depth error 0.040 (was 0.041). The 1e-3 row: 0.048 -> 0.046, 1,508 -> 623
-# steps, rms v 9.9e-3 -> 1.1e-2 m/s (bound 0.031).
-BORE_005_2D = (
-    "the 2D bore does not converge as the 1D one: centre-line depth error / change 0.054 at "
-    "dx = 0.1 m and 0.049 at 0.05 (1D on the same scene 0.032 and 0.021), the same 0.054 in a "
-    "1 m channel (10 rows); 51 particles in the bore (h up to 0.33 m, 0.5 % of the mass) move "
-    "across at up to 0.84 m/s (rms v 1.8e-2 m/s; exact v = 0), and the fastest at 3.35 m/s, "
-    "21 % above the exact maximum 2.78 m/s (3.91 m/s in the 1 m channel)")
+# steps, rms v 9.9e-3 -> 1.1e-2 m/s (bound 0.031); with the plane's floor below as well,
+# 0.047 in 181 steps, rms v 4.6e-3 m/s.
+# the 0.05 row failed until a plane's default smoothing-length floor went from 0.2 to 0.6 h0
+# (scenario.model.PLANE_H_MIN_FACTOR): the lattice squeezed 6-fold along x under the bore
+# shrank h to 0.49 dx, its rows decoupled (2 h below their spacing) and slid apart; 51
+# particles in the bore moved across at up to 0.84 m/s (rms v 1.8e-2 m/s; exact v = 0), the
+# fastest at 3.35 m/s, 21 % above the exact maximum 2.78. Centre-line depth error / change
+# 0.053-0.055 at dx = 0.1 m and 0.046-0.049 at 0.05 (1D on the same scene 0.032 and 0.021);
+# with the floor at 0.6 h0: 0.044 at 0.1 m, rms v 4.7e-4 m/s, max |v| 3.9e-3 m/s.
 
 
 def rows_2d(Row):
@@ -363,20 +365,18 @@ def rows_2d(Row):
           for n, err in ((0.0, "2.1e-5"), (0.1, "9.4e-6"), (1.0, "1.1e-5"))],
         # the error measure falls with c0 t / dx (47 here): the 1D solver on the same scene
         # gives 0.025 / 0.029 / 0.040 / 0.032 / 0.035 (h_r / h_l = 0 / 1e-6 / 1e-3 / 0.05 / 0.5),
-        # the 2D one 0.039 / 0.042 / 0.047 / 0.054 / 0.038; the bound 0.05 is 1.25 times the
+        # the 2D one 0.041 / 0.040 / 0.047 / 0.044 / 0.038; the bound 0.05 is 1.25 times the
         # worst 1D number. At 0.99 the change is 0.01 m and its smearing over the bore's few
         # dx dominates: 1D 0.079, 2D 0.095, bound 0.1 (1.25 times 1D). At 1e-3, film
-        # particles (7e-4 of the mass) beside the bore move across at up to 1.5 m/s
-        # (exact 0): their mass-weighted rms v is 1.1e-2 m/s
+        # particles (7e-4 of the mass) beside the bore move across at up to 0.37 m/s
+        # (exact 0): their mass-weighted rms v is 4.6e-3 m/s
         *[Row("2D dam break", f"h_r / h_l = {q:g} (2D channel)", _dambreak2(q),
               _check_dambreak2(b), "24 m x 0.5 m channel (5 rows), dam at 12 m, t = 1.5 s, "
               f"dx = 0.1 m: centre-line sum |h - exact| / sum |exact - h(0)| <= {b:g} (1D on the "
               f"same scene {e1}), every speed within 5 % of 2 sqrt(g h_l), mass-weighted rms v "
-              "<= 1 % of sqrt(g h_l) (exact v = 0), volume to 1e-12",
-              tags={"known_failure": True, "reason": reason} if reason else {})
-          for q, b, e1, reason in ((0.0, 0.05, 0.025, None), (1e-6, 0.05, 0.029, None),
-                                   (1e-3, 0.05, 0.040, None), (0.05, 0.05, 0.032, BORE_005_2D),
-                                   (0.5, 0.05, 0.035, None), (0.99, 0.1, 0.079, None))],
+              "<= 1 % of sqrt(g h_l) (exact v = 0), volume to 1e-12")
+          for q, b, e1 in ((0.0, 0.05, 0.025), (1e-6, 0.05, 0.029), (1e-3, 0.05, 0.040),
+                           (0.05, 0.05, 0.032), (0.5, 0.05, 0.035), (0.99, 0.1, 0.079))],
         Row("2D wetting and drying", "sloshing in a paraboloid (Thacker, 2D)", _thacker2(),
             _check_thacker2(0.015, 2.0), "Thacker's planar solution in a paraboloid (h0 0.2 m, "
             "a 2 m, A 0.3 m/s; pipeline.exact.sloshing.thacker_planar_2d), dx = 0.1 m: grid "

@@ -61,6 +61,8 @@ _LISTS = {"water": WaterRegion, "walls": Wall, "release": Release, "receptor": R
 
 #: ``numerics.h_factor`` in a plane unless a scene gives it (``Scene._plane_defaults``)
 PLANE_H_FACTOR = 1.2
+#: ``numerics.h_min_factor`` in a plane unless a scene gives it (``Scene._plane_defaults``)
+PLANE_H_MIN_FACTOR = 0.6
 
 
 class Scene(_Model):
@@ -89,16 +91,22 @@ class Scene(_Model):
     @model_validator(mode="before")
     @classmethod
     def _plane_defaults(cls, data: Any) -> Any:
-        """Defaults that depend on the dimension: ``numerics.h_factor`` is 1.2 in a plane
-        where the scene does not give it (1.3, the paper's, on a line). A square lattice
-        of cubic-spline particles at h = 1.3 dx is unstable in 2D: still water over a flat
-        bed with positions perturbed by 1e-5 dx grows to max |v| = 4.9e-2 m/s in 8 s
-        (1.25: grows too; 1.5: 6.6e-2), while at 1.2 it decays to 4e-6 m/s."""
+        """Defaults in a plane where the scene does not give them. ``h_factor`` 1.2 (1.3 on a
+        line): the square lattice at 1.3 dx is unstable in 2D (perturbed still water grows
+        to 4.9e-2 m/s in 8 s; at 1.2 it decays to 4e-6). ``h_min_factor`` 0.6 (0.2 on a
+        line): water squeezed along x under a bore keeps its rows dx apart, and below
+        h = dx / 2 (0.42 h0) they decouple and slide apart (the extremes matrix's 2D bore
+        over h_r / h_l = 0.05: error 0.055, rms v 1.9e-2 m/s with 0.2; 0.044, 4.7e-4 with 0.6)."""
         if isinstance(data, dict):
             dom, num = data.get("domain"), data.get("numerics")
-            if isinstance(dom, dict) and dom.get("y") is not None and isinstance(num, dict) \
-                    and "h_factor" not in num:
-                data = {**data, "numerics": {**num, "h_factor": PLANE_H_FACTOR}}
+            if isinstance(dom, dict) and dom.get("y") is not None and isinstance(num, dict):
+                plane = {}
+                if "h_factor" not in num:
+                    plane["h_factor"] = PLANE_H_FACTOR
+                if "h_min_factor" not in num:
+                    plane["h_min_factor"] = PLANE_H_MIN_FACTOR
+                if plane:
+                    data = {**data, "numerics": {**num, **plane}}
         return data
 
     @model_validator(mode="after")
