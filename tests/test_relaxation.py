@@ -10,9 +10,9 @@ equilibrium of the variational pressure and the bottom particles' bed gradient, 
 2-3 particles across the cliff, is not a level surface (see the module docstring of
 ``relaxation``). With the well-balanced bed term (``"corrected"``, the default, or
 ``"surface"``; ``sph.bed``) the relaxed surface is the declared one to 5.6e-4 m (more in
-``tests/test_wellbalanced.py``). In 2D the kinetic damping does not reach the equilibrium
-of still water in a basin rotated 30 degrees to the lattice (residual accelerations
-0.03 m/s^2 after 20 s): also a strict xfail.
+``tests/test_wellbalanced.py``). In 2D the kinetic damping reaches the equilibrium
+of still water in a basin rotated 30 degrees to the lattice only slowly (60 s of
+relaxation for 1e-3 m/s).
 """
 import sys
 from pathlib import Path
@@ -136,14 +136,20 @@ def test_run_records_the_relaxed_surface_error():
     assert 0.0 < err < 0.1
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "kinetic damping does not reach the still state of a basin rotated 30 degrees to the "
-    "lattice: residual |a| 0.03 m/s^2 after 20 s, free run 4.2e-3 m/s at 1 s"))
 def test_relaxed_rotated_basin_stays_still():
+    """Still water (0.2 m) in a basin rotated 30 degrees to the lattice, walls along its
+    sides: the lattice cut by the oblique walls is not an equilibrium, and the relaxation
+    reaches one, slowly. Measured (max |a| after the relaxation; max |v| over a 1 s free
+    run): 5 s, 0.067 m/s^2 and 1.1e-2 m/s; 20 s, 0.038 and 5.0e-3; 60 s (20 crossings of
+    the basin by the fastest wave), 6.7e-4 and 8.8e-5 m/s. The residual is spread over the
+    whole basin (median |a| 9e-3 at 5 s) with no tilt of the surface: a slow rearrangement
+    of the disordered particles, not an oscillation; FIRE's velocity mixing (Bitzek et al.
+    2006) at the CFL step, or a viscous damping 2 pi c / L of the longest mode, instead of
+    the kinetic damping left the same residual after 5 s (0.061 / 0.062 m/s^2)."""
     sys.path.insert(0, str(Path(__file__).parent))
     from test_walls_2d import _rotated_basin
 
     scene = _rotated_basin(np.pi / 6, speed=0.0)[0]
     sim = Simulation(scene, progress=False)
-    sim.relax(5.0)
+    sim.relax(60.0)
     assert _free_run(sim, 1.0) < 1e-3
