@@ -357,7 +357,7 @@ def _check_fine(r, scene):
 # ---- a long run ------------------------------------------------------------------------
 def _long(steps):
     # 20 particles sloshing in a 20 m box with a diffusing tracer: about 0.1 s a step
-    return _scene(f"long_run_{steps:g}_steps", (0.0, 20.0),
+    return _scene(f"long_run_{int(steps)}_steps", (0.0, 20.0),
                   [{"x": [0.0, 20.0], "surface": "1 + 0.05 * cos(pi * x / 20)"}], dx=1.0,
                   times=[steps * 0.0875], numerics={"max_steps": int(3 * steps), "cfl": 0.25},
                   tracer={"C": {"Du": 0.01, "initial": [{"x": [0.0, 10.0], "value": 1.0}]}})

@@ -300,7 +300,7 @@ def _long2(steps):
     """The 1D row's box (20 m, a cosine surface sloshing, a diffusing tracer over the left
     half) 5 m wide: 20 x 5 particles, walls all round."""
     d = _long(steps)
-    d["name"] = f"long_run_2d_{steps:g}_steps"
+    d["name"] = f"long_run_2d_{int(steps)}_steps"
     d["domain"]["y"] = [0.0, 5.0]
     return d
 
