@@ -1,6 +1,5 @@
 """Stale numba caches are dropped when any source of the kernel package changes (a kernel
 inlines helpers of other modules, which numba's own per-file stamp does not see)."""
-import pytest
 
 from pipeline.sph import _drop_stale_caches
 
@@ -40,25 +39,36 @@ def test_the_caches_of_kernels_elsewhere_that_inline_the_helpers_go_too(tmp_path
 
 
 _RUN = r"""
-import hashlib, numpy as np
-from pipeline.scenario import load_scene
+import copy, hashlib
+from pipeline.compare import extremes as E
+from pipeline.scenario import Scene, load_scene
 from pipeline.simulation import Simulation
-sim = Simulation(load_scene("scenarios/case5_dambreak.toml", "wet_bed",
-                            ["numerics.dx=2.0", "output.times=[40.0]"]), progress=False)
-sim.run()
-p = sim.model.p
-print(sim.step, hashlib.sha256(p.x[:p.n].tobytes() + p.v[:p.n].tobytes()
-                               + p.rho[:p.n].tobytes() + p.h[:p.n].tobytes()).hexdigest())
+row = [r for r in E.ROWS if r.name == "h_r / h_l = 0.05"][0]
+scenes = [load_scene("scenarios/case5_dambreak.toml", "wet_bed",
+                     ["numerics.dx=2.0", "output.times=[40.0]"]),
+          Scene.model_validate(copy.deepcopy(row.scene)),
+          load_scene("scenarios/case4_bump.toml", "bump", ["numerics.dx=0.1",
+                                                           "output.times=[5.0]"]),
+          load_scene("scenarios/dambreak_2d.toml", "dry_bed", ["numerics.dx=0.1"]),
+          load_scene("scenarios/case6_mound.toml", "du10", ["numerics.dx=0.2",
+                                                           "output.times=[1.0]"])]
+for scene in scenes:
+    sim = Simulation(scene, progress=False)
+    sim.run()
+    p = sim.model.p
+    print(scene.name, sim.step, hashlib.sha256(
+        p.x[:p.n].tobytes() + p.v[:p.n].tobytes() + p.rho[:p.n].tobytes()
+        + p.h[:p.n].tobytes() + p.conc[:, :p.n].tobytes()).hexdigest())
 """
 
 
-@pytest.mark.slow
 def test_a_fresh_build_and_the_cached_one_give_the_same_bits(tmp_path):
     """The kernels numba compiles in a process and those it loads from its cache in the
-    next give the same state bit for bit (they did not while the pair loops' fast-math
-    flags allowed contraction into fused multiply-adds: 5b's first density differed by
-    3.4e-13 at one particle). A cache directory of its own makes the first run compile
-    everything."""
+    next give the same state bit for bit, on a line and in a plane, with walls, a bed, a
+    tracer and splitting (they did not while the pair loops' fast-math flags allowed
+    contraction into fused multiply-adds, 5b's first density differing by 3.4e-13 at one
+    particle, nor while they had 'nsz' with 'reassoc': every one of these scenes differed).
+    A cache directory of its own makes the first run compile everything."""
     import os
     import pathlib
     import subprocess

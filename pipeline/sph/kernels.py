@@ -13,14 +13,17 @@ from numba import njit
 _A2D = 15.0 / (7.0 * math.pi)      # a_d h^2 in 2D (``geometry.kernel_norm``)
 
 #: fast-math flags for the pair loops: reassociation, but not 'nnan'/'ninf', so a NaN still
-#: propagates the IEEE way and the step checks catch it where it started; and not 'contract'
-#: (fused multiply-adds): with it, the code numba compiles in a process and the code it
-#: loads from its cache in the next fused differently, and the two gave different bits
-#: (5b at dx = 1 m: one particle's first density by 3.4e-13, then the whole state), so a
-#: run killed on a fresh install and resumed from the cache, or a run and its rerun, did
-#: not agree bit for bit. Without it a fresh build and the cached one agree (5a, 5b, the
-#: 2D dam break; tests/test_numba_cache.py), at a cost within the noise of bench_phases.
-FAST = {"nsz", "arcp", "afn", "reassoc"}
+#: propagates the IEEE way and the step checks catch it where it started. Not 'contract'
+#: (fused multiply-adds) and not 'nsz' (no signed zeros): with either, the code numba
+#: compiles in a process and the code it loads from its cache in the next differ, and so do
+#: their bits (with 'contract', 5b at dx = 1 m: one particle's first density by 3.4e-13,
+#: then the whole state; with 'nsz' and 'reassoc' together, numba 0.68: 59 of 1,000
+#: initial densities of the extremes matrix's dam break h_r / h_l = 0.05 by one ulp, and
+#: every one of eight scenes, 1D and 2D, differed at its end), so a run killed on a fresh
+#: install and resumed from the cache, or a run and its rerun, did not agree bit for bit.
+#: Without them a fresh build and the cached one agree (tests/test_numba_cache.py), at a
+#: cost within the noise of bench_phases.
+FAST = {"arcp", "afn", "reassoc"}
 
 
 @njit(cache=True, nogil=True, inline="always")
