@@ -38,6 +38,7 @@ from numba import njit
 from .geometry import axpy, dim, dot, point, row_cells, row_range, separation, store, zero
 from .kernels import w_shape
 from .neighbours import CellGrid
+from .state import FLUID, INACTIVE
 
 
 @njit(cache=True, nogil=True)
@@ -46,11 +47,11 @@ def merge_candidates(n, kind, m, ratio, out):
     fluid particle, into ``out`` (as many as fit); returns how many there are."""
     m_max = 0.0
     for i in range(n):
-        if kind[i] == 0 and m[i] > m_max:
+        if kind[i] == FLUID and m[i] > m_max:
             m_max = m[i]
     k = 0
     for i in range(n):
-        if kind[i] == 0 and 0.0 < m[i] and m[i] * ratio <= m_max:
+        if kind[i] == FLUID and 0.0 < m[i] and m[i] * ratio <= m_max:
             if k < out.size:
                 out[k] = i
             k += 1
@@ -59,8 +60,8 @@ def merge_candidates(n, kind, m, ratio, out):
 
 @njit(cache=True, nogil=True, inline="always")
 def _pair_kernel(x, r, hi, hj):
-    """Wbar_ij / 2 up to the kernel's constant: (W(r, h_i) + W(r, h_j)) with the
-    normalisation 1 / h^d_m (the constant cancels in the share)."""
+    """2 Wbar_ij up to the kernel's constant: W(r, h_i) + W(r, h_j) with the normalisation
+    1 / h^d_m (the constant cancels in the share)."""
     dm = dim(x)
     return (w_shape(r / hi) / hi ** dm + w_shape(r / hj) / hj ** dm)
 
@@ -90,7 +91,7 @@ def overrun_by(i, n, p, cells, ratio):
         c0, c1 = row_cells(grid, pi, radius, row)
         for idx in range(cells.start[c0], cells.start[c1] + cells.count[c1]):
             j = cells.order[idx]
-            if j < n and kind[j] < 0:
+            if j < n and kind[j] == INACTIVE:
                 continue
             d = separation(pi, point(x, j))
             r = math.sqrt(dot(d, d))
@@ -101,7 +102,7 @@ def overrun_by(i, n, p, cells, ratio):
             total += w
             if m[j] >= heavy_min:
                 heavy += w
-                if j < n and kind[j] == 0 and w > best_w:
+                if j < n and kind[j] == FLUID and w > best_w:
                     best_w = w
                     best = j
     if heavy > 0.5 * total:
@@ -128,7 +129,7 @@ def merge_into(i, j, p):
     p.h_floor[j] *= f
     p.reach[j] *= f
     p.m[j] = mt
-    p.kind[i] = -1
+    p.kind[i] = INACTIVE
     p.m[i] = 0.0
     p.rho[i] = 1.0
     store(p.v, i, zero(p.x))
@@ -137,15 +138,15 @@ def merge_into(i, j, p):
 @njit(cache=True, nogil=True)
 def merge_overrun(n, p, cells, ratio, candidates, count):
     """Merge each overrun particle among ``candidates[:count]`` into the particle it is
-    overrun by, in turn (a particle merged into, or already merged, this pass is skipped:
-    the next step looks again). Returns the number merged."""
+    overrun by, in turn (one already merged this pass is skipped, and so is one whose
+    dominant neighbour was: the next step looks again). Returns the number merged."""
     merged = 0
     for k in range(count):
         i = candidates[k]
-        if p.kind[i] != 0:
+        if p.kind[i] != FLUID:
             continue
         j = overrun_by(i, n, p, cells, ratio)
-        if j < 0 or p.kind[j] != 0:
+        if j < 0 or p.kind[j] != FLUID:
             continue
         merge_into(i, j, p)
         merged += 1
