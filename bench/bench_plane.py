@@ -10,7 +10,9 @@ at the start and the end (splitting adds particles). Measured (2-core machine, t
 script, alternating with the commit before): 0.3.1 with the default corrected bed term
 5.6e5-5.9e5 (1 thread) / 7.8e5 (2 threads), c2191ac 3.1e5-3.2e5 / 4.0e5-4.3e5; the
 point bed term (--set numerics.well_balanced=point) 6.6e5 (1 thread); 5b (1D) 6.4e6-6.5e6 /
-7.0e6-7.1e6 (c2191ac 5.8e6-6.9e6 / 7.2e6-8.6e6).
+7.0e6-7.1e6 (c2191ac 5.8e6-6.9e6 / 7.2e6-8.6e6). 0.3.2 (2026-12-24, two runs): case 6
+4.75e5 / 5.23e5 (1 thread), 8.62e5 / 9.93e5 (2 threads: 1.81 / 1.90x); 5b 5.6e6 / 6.5e6
+and 9.0e6 / 8.2e6.
 """
 import argparse
 import json
