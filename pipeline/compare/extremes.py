@@ -72,7 +72,8 @@ class Row:
 # some sharpness at the bore: 0.013 -> 0.016 (bound 0.02; the compressed film particles had
 # made a steeper front than the deep particles' 1.5 m spacing there), in 598 steps instead
 # of 5,164 (merge = 100 or 1,000 alike; merging by the film particle's own kernel only:
-# 0.019).
+# 0.019; a heavy share of 0.9 / 0.99 instead of 0.5: 0.016 / 0.013, but the 2D 1e-3 row
+# then reads 0.050 / 0.052 against its bound 0.05, 0.047 at 0.5).
 
 
 ROWS: list[Row] = [
