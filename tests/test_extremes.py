@@ -47,7 +47,11 @@ def test_thin_film_under_a_dam_break_stays_bounded_and_near_stoker(merge):
     u = r.particle_array("u")[:, -1]
     if merge:
         assert np.nanmax(np.abs(u)) < 2.0 * math.sqrt(G * 1.0)
-        assert r.diagnostics["steps"] <= 201 and r.diagnostics["merged_particles"] > 0
+        dry = run_scene(Scene.model_validate({**scene.model_dump(exclude_none=True),
+                                              "water": [scene.water[0].model_dump()]}),
+                        progress=False)
+        assert r.diagnostics["steps"] <= dry.diagnostics["steps"]   # the film sets no step
+        assert r.diagnostics["merged_particles"] > 0
     else:
         assert np.nanmax(np.abs(u)) < 1.05 * 2.0 * math.sqrt(G * 1.0)
         assert r.diagnostics["steps"] < 5000
@@ -124,7 +128,10 @@ def test_thin_film_under_a_2d_dam_break():
         "water": [{"x": [0.0, 2.0], "depth": 0.7}, {"x": [2.0, 6.0], "depth": 1e-4}],
         "numerics": {"dx": 0.05}, "output": {"times": [0.25, 0.5], "grid_dx": 0.05}})
     r = run_scene(scene, progress=False)
-    assert r.status == "completed" and r.diagnostics["steps"] <= 100
+    dry = run_scene(Scene.model_validate({**scene.model_dump(exclude_none=True),
+                                          "water": [scene.water[0].model_dump()]}),
+                    progress=False)
+    assert r.status == "completed" and r.diagnostics["steps"] <= dry.diagnostics["steps"]
     speed = np.hypot(r.particle_array("u"), r.particle_array("v"))
     assert np.nanmax(speed) < 2.0 * math.sqrt(G * 0.7)
     assert r.diagnostics["merged_particles"] > 0
