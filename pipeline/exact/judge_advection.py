@@ -117,7 +117,7 @@ class _UniformFlow(ExactSolution):
         hp, up = run.particles["h"][ok, i], run.particles["u"][ok, i]
         rec["h_uniformity"] = float(np.max(np.abs(hp - d)) / d)
         rec["u_uniformity"] = float(np.max(np.abs(up - u)) / abs(u))
-        rec["peclet"] = float(u * rec["dx"] / du) if du > 0 else math.inf
+        rec["peclet"] = float(abs(u) * rec["dx"] / du) if du > 0 else math.inf
         diag = run.summary.get("diagnostics") or {}
         res = diag.get("solute_balance_residual")
         if res and len(res) > i:

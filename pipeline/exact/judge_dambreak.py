@@ -16,6 +16,11 @@ end); shock_x, shock_exact, shock_err, shock_err_dx; contact_x, contact_exact,
 contact_err, contact_err_dx; l1_c, l2_c, linf_c (on the grid over the reach),
 l1_c_domain_mean, l1_c_rel_domain (whole channel, the peers' measures); exact_applies_c
 (False where Du > 0).
+
+Either direction: where the deep side is on the right (``h_right > h_left``) the break runs
+towards -x and is judged in the mirror (``pipeline.exact.mirror``); positions are recorded
+in the scene's x, and the front, shock and contact errors stay signed along the flow
+(positive: the simulated one is ahead). ``direction`` records +1 or -1.
 """
 from __future__ import annotations
 
@@ -26,6 +31,7 @@ import numpy as np
 from pydantic import Field
 
 from .dambreak import ritter, ritter_front, stoker, stoker_contact, stoker_state, stoker_tracer
+from .mirror import EitherDirection, runs_left, swapped
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 
 __all__ = ["FRONT_THRESHOLD", "MIDDLE_BAND", "REACH_FRACTION", "dambreak_parameters",
@@ -76,8 +82,10 @@ def dambreak_parameters(scene) -> dict:
     }
 
 
-class _DamBreak(ExactSolution):
-    """Shared parameter defaulting of the two dam breaks."""
+class _DamBreak(EitherDirection, ExactSolution):
+    """Shared parameter defaulting of the two dam breaks; their two directions come with
+    ``mirror.EitherDirection`` (the subclasses give ``_profiles`` and ``_metrics`` for water
+    deep on the left)."""
 
     def from_scene(self, scene):
         cache = {}
@@ -104,6 +112,13 @@ class DamBreakParams(Parameters):
     g: Optional[float] = _positive()
 
 
+class RitterParams(DamBreakParams):
+    """One side dry: ``h_left > 0 = h_right`` (towards +x) or ``h_right > 0 = h_left``."""
+    h_left: Optional[float] = Field(default=None, ge=0, allow_inf_nan=False)
+    h_right: Optional[float] = Field(default=None, ge=0, allow_inf_nan=False)
+    C_right: Optional[dict[str, float]] = None
+
+
 def _front_table():
     return Table("Wet/dry front against the exact front x0 + 2 c0 t",
                  ("t", "dx", "front_exact", "front_particle", "front_err_particle",
@@ -122,11 +137,13 @@ def _dambreak_summary(extra):
 
 @register
 class Ritter(_DamBreak):
-    """Dry-bed dam break (Ritter): the water column ``h_left`` at ``x < x0``, dry beyond."""
+    """Dry-bed dam break (Ritter): the water column ``h_left`` at ``x < x0``, dry beyond (or
+    its mirror image, ``h_right`` at ``x > x0``, dry before)."""
 
     name = "ritter"
     title = "Ritter"
-    Params = DamBreakParams
+    Params = RitterParams
+    positions = ("front_exact", "front_particle", "front_grid")
     report = ReportSpec(
         tables=(_front_table(),),
         notes={"front_*": "wet/dry front: largest particle x and largest grid x with h > "
@@ -142,14 +159,24 @@ class Ritter(_DamBreak):
         if getattr(scene, "ndim", 1) != 1:       # in the plane: ritter_2d
             return False
         p = dambreak_parameters(scene)
-        return p["h_left"] > 0.0 and p["h_right"] == 0.0
+        return (p["h_left"] > 0.0) != (p["h_right"] > 0.0)
 
-    def profiles(self, p, x, t, tracer=None):
-        h, u = ritter(np.asarray(x, float), t, h0=p.h_left, x0=p.x0, g=p.g)
+    def resolve(self, scene, given=None):
+        p = super().resolve(scene, given)
+        hl, hr = float(p.h_left or 0.0), float(p.h_right or 0.0)
+        if (hl > 0.0) == (hr > 0.0):
+            raise ParameterError("h_right", "a Ritter dam break has water on one side of the "
+                                 f"dam and a dry bed on the other, got h_left = {hl:g}, "
+                                 f"h_right = {hr:g} (a wet bed both sides: exact = 'stoker')",
+                                 self.name)
+        return p
+
+    def _profiles(self, p, x, t, tracer=None):
+        h, u = ritter(x, t, h0=p.h_left, x0=p.x0, g=p.g)
         c = None if tracer is None else np.where(h > 0.0, p.C_left[tracer], np.nan)
         return h, u, c
 
-    def metrics(self, rec, run, i, t, p):
+    def _metrics(self, rec, run, i, t, p):
         from ..compare.norms import norms, put
 
         xg = run.grid["x"]
@@ -207,18 +234,23 @@ class StokerParams(DamBreakParams):
 
 
 def _stoker_zoom(p, t, record):
-    st = stoker_state(p.h_left, p.h_right, p.g)
+    q = swapped(p) if runs_left(p) else p
+    st = stoker_state(q.h_left, q.h_right, q.g)
     margin = float((record or {}).get("reach_margin") or 0.0)
-    return (p.x0 + st["head_speed"] * t - 3 * margin, p.x0 + st["shock_speed"] * t + 3 * margin)
+    lo, hi = st["head_speed"] * t - 3 * margin, st["shock_speed"] * t + 3 * margin
+    return (p.x0 - hi, p.x0 - lo) if runs_left(p) else (p.x0 + lo, p.x0 + hi)
 
 
 @register
 class Stoker(_DamBreak):
-    """Wet-bed dam break (Stoker), ``h_left > h_right > 0``, and its tracer contact."""
+    """Wet-bed dam break (Stoker), ``h_left > h_right > 0``, and its tracer contact (or its
+    mirror image, ``h_right > h_left > 0``)."""
 
     name = "stoker"
     title = "Stoker"
     Params = StokerParams
+    positions = ("shock_exact", "shock_x", "contact_exact", "contact_x")
+    ranges = (("reach_lo", "reach_hi"),)
     report = ReportSpec(
         tables=(Table("Middle state, shock and contact",
                       ("t", "dx", "h_m_exact", "h_m", "h_m_rel_err", "shock_exact", "shock_x",
@@ -247,17 +279,17 @@ class Stoker(_DamBreak):
         if getattr(scene, "ndim", 1) != 1:
             return False
         p = dambreak_parameters(scene)
-        return p["h_left"] > p["h_right"] > 0.0
+        return p["h_left"] > 0.0 and p["h_right"] > 0.0 and p["h_left"] != p["h_right"]
 
     def resolve(self, scene, given=None):
         p = super().resolve(scene, given)
-        if not p.h_left > p.h_right:
-            raise ParameterError("h_right", f"a Stoker dam break needs h_left > h_right > 0, "
-                                 f"got h_left = {p.h_left:g}, h_right = {p.h_right:g}", self.name)
+        if p.h_left == p.h_right:
+            raise ParameterError("h_right", f"a Stoker dam break needs two different depths "
+                                 f"h_left, h_right > 0, got h_left = h_right = {p.h_left:g}",
+                                 self.name)
         return p
 
-    def profiles(self, p, x, t, tracer=None):
-        x = np.asarray(x, float)
+    def _profiles(self, p, x, t, tracer=None):
         h, u = stoker(x, t, p.h_left, p.h_right, x0=p.x0, g=p.g)
         c = None
         if tracer is not None:
@@ -265,7 +297,7 @@ class Stoker(_DamBreak):
                               h_left=p.h_left, h_right=p.h_right, g=p.g)
         return h, u, c
 
-    def metrics(self, rec, run, i, t, p):
+    def _metrics(self, rec, run, i, t, p):
         from ..compare.norms import crossing, norms, put
 
         hl, hr, x0, g = p.h_left, p.h_right, p.x0, p.g

@@ -25,8 +25,9 @@ from pydantic import Field
 
 from .disk import fraction_between, leading_edge, walled_disk_concentration, \
     walled_leading_edge
-from .judge_plane import (NORMAL_FLOW_TABLE, NormalFlowParams, constant, normal_flow_from_scene,
-                          normal_flow_metrics, normal_flow_summary, normal_velocity, plane_y)
+from .judge_normal import (NORMAL_FLOW_TABLE, NormalFlowParams, normal_flow_from_scene,
+                           normal_flow_metrics, normal_flow_summary, normal_velocity)
+from .judge_plane import constant, plane_y
 from .registry import ExactSolution, ParameterError, ReportSpec, Table, register
 
 __all__ = ["Disk", "disk_parameters", "DEFAULT_THRESHOLD"]

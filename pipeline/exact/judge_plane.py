@@ -1,6 +1,6 @@
 """Exact solutions of flows in the plane: the rectangular dam break over a dry bed judged
-along its centre line (Ritter, ``ritter_2d``) and the normal flow with Manning friction on
-a slope (``normal_flow``, paper case 3's flow). The grid of a 2D run is ``(time, y, x)``.
+along its centre line (Ritter, ``ritter_2d``), and the helpers the plane's other judges
+share (``plane_y``, ``constant``). The grid of a 2D run is ``(time, y, x)``.
 
 ritter_2d record fields: h0, x0, y_centre, t_valid, exact_valid (t <= t_valid); over the
 exact wetted part of the centre line (NaN beyond t_valid): l1_h, l2_h, linf_h, l1_u, l2_u,
@@ -19,31 +19,26 @@ faster than ``u + c <= 2 c0`` they reach the centre line no sooner than ``d / (2
 ``d`` the distance of the centre line from the nearer edge. ``t_valid`` is the least of
 these three (or given).
 
-normal_flow record fields: depth, slope, manning, u_normal = d^(2/3) S^(1/2) / n,
-reach_lo, reach_hi (the judged reach: ``margin`` clear of both open ends), band;
-h_dev_grid = max |h / d - 1|, u_dev_grid = max |u / u_normal - 1|, v_dev_grid =
-max |v| / u_normal over the reach on the grid (dry = 0), the same at the particles
-(``_particles``), uniform (all six <= band), the h/u norms over the reach.
+A column against the domain's right end runs towards -x (``direction`` -1): it is judged
+in the mirror about its dam (``exact.mirror``), positions in the scene's x, errors signed
+along the flow.
+
+The normal flow (``normal_flow``) is in ``judge_normal``.
 """
 from __future__ import annotations
 
 import math
-from typing import Optional
+from typing import Literal, Optional
 
 import numpy as np
 from pydantic import Field
 
 from .dambreak import ritter, ritter_front
+from .mirror import mirrored_run, unmirror_positions
 from .judge_dambreak import FRONT_THRESHOLD, put_tracer_norms
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 
-__all__ = ["Ritter2D", "NormalFlow", "plane_y", "constant", "column_parameters",
-           "ritter_2d_valid_until", "NORMAL_FLOW_BAND", "NORMAL_FLOW_MARGIN"]
-
-#: default relative band of the normal flow's uniformity (depth and velocity)
-NORMAL_FLOW_BAND = 0.01
-#: default fraction of the channel length kept clear of each open end
-NORMAL_FLOW_MARGIN = 0.1
+__all__ = ["Ritter2D", "plane_y", "constant", "column_parameters", "ritter_2d_valid_until"]
 #: half width of the band of particles taken as "on the centre line", in dx
 CENTRE_BAND_DX = 2.0
 
@@ -77,7 +72,9 @@ def constant(spec) -> Optional[float]:
 def column_parameters(scene, solution: str = "ritter_2d") -> dict:
     """The water column of a 2D dam-break scene: the one water region of constant depth
     (``x0`` its downstream end, ``x_wall`` its upstream end, ``column_y`` its y range,
-    ``h_left``) and per tracer the constant value over it (``C_left``)."""
+    ``h_left``) and per tracer the constant value over it (``C_left``). A column against
+    the domain's right end (and clear of its left) runs towards -x: ``direction`` -1, its
+    dam at its left end."""
     wet = [w for w in scene.water if w.depth is not None and (constant(w.depth) or 0.0) > 0.0]
     if len(wet) != 1 or len(scene.water) != 1:
         raise ParameterError("x0", "not one water region of constant depth; give x0, h_left, "
@@ -93,8 +90,13 @@ def column_parameters(scene, solution: str = "ritter_2d") -> dict:
                     r.y is None or (r.y[0] <= y[0] and r.y[1] >= y[1])):
                 val = v
         cl[name] = val
-    return {"x0": float(w.x[1]), "x_wall": float(w.x[0]), "h_left": constant(w.depth),
-            "column_y": (float(y[0]), float(y[1])), "C_left": cl}
+    a, b = (float(v) for v in scene.domain.x)
+    tol = 1e-9 * max(1.0, b - a)
+    left = float(w.x[1]) >= b - tol and float(w.x[0]) > a + tol
+    x0, x_wall = (float(w.x[0]), float(w.x[1])) if left else (float(w.x[1]), float(w.x[0]))
+    return {"x0": x0, "x_wall": x_wall, "h_left": constant(w.depth),
+            "column_y": (float(y[0]), float(y[1])), "C_left": cl,
+            "direction": -1 if left else 1, "x_end": a if left else b}
 
 
 def ritter_2d_valid_until(p) -> float:
@@ -122,6 +124,8 @@ class Ritter2DParams(Parameters):
     y_max: Optional[float] = _num()
     y_centre: Optional[float] = _num()
     t_valid: Optional[float] = _pos()
+    #: +1: the column lies at x < x0 and runs towards +x; -1: at x > x0, towards -x
+    direction: Optional[Literal[1, -1]] = None
 
 
 def _centre(scene, name):
@@ -176,24 +180,41 @@ class Ritter2D(ExactSolution):
         y = lambda i: (lambda: plane_y(scene, "y_min" if i == 0 else "y_max", self.name)[i])  # noqa: E731
         return {"x0": col("x0"), "h_left": col("h_left"), "x_wall": col("x_wall"),
                 "column_y": col("column_y"), "C_left": col("C_left"),
-                "x_end": lambda: float(scene.domain.x[1]), "g": lambda: float(scene.physics.g),
+                "direction": col("direction"), "x_end": col("x_end"),
+                "g": lambda: float(scene.physics.g),
                 "y_min": y(0), "y_max": y(1), "y_centre": lambda: _centre(scene, self.name)}
 
     def detect(self, scene):
         if getattr(scene, "ndim", 1) != 2 or any(r.velocity != 0.0 for r in scene.water):
             return False
         c = column_parameters(scene, self.name)
-        return (c["x0"] < float(scene.domain.x[1]) and constant(scene.bed.elevation) is not None
+        a, b = (float(v) for v in scene.domain.x)
+        return (a < c["x0"] < b and constant(scene.bed.elevation) is not None
                 and constant(scene.bed.manning_n) == 0.0)
 
     def profiles(self, p, x, t, tracer=None):
-        h, u = ritter(np.asarray(x, float), t, h0=p.h_left, x0=p.x0, g=p.g)
+        x = np.asarray(x, float)
+        s = -1.0 if p.direction == -1 else 1.0
+        h, u = ritter(p.x0 + s * (x - p.x0), t, h0=p.h_left, x0=p.x0, g=p.g)
         c = None
         if tracer is not None:
             c = np.where(h > 0.0, (p.C_left or {}).get(tracer, math.nan), np.nan)
-        return h, u, c
+        return h, s * u, c
 
     def metrics(self, rec, run, i, t, p):
+        """Judged in the frame where the column runs towards +x (``exact.mirror``): a
+        left-running column's run is mirrored about x0, its positions mapped back."""
+        if p.direction != -1:
+            self._metrics(rec, run, i, t, p)
+            rec["direction"] = 1
+            return
+        q = p.model_copy(update={"direction": 1, "x_wall": 2.0 * p.x0 - p.x_wall,
+                                 "x_end": 2.0 * p.x0 - p.x_end})
+        self._metrics(rec, mirrored_run(run, p.x0), i, t, q)
+        unmirror_positions(rec, p.x0, ("front_exact", "front_particle", "front_grid"))
+        rec["direction"] = -1
+
+    def _metrics(self, rec, run, i, t, p):
         from ..compare.fields2d import centre_line, near_line
         from ..compare.norms import norms, put
 
@@ -239,141 +260,3 @@ class Ritter2D(ExactSolution):
             return n if valid else dict.fromkeys(n, math.nan)
 
         put_tracer_norms(rec, run, c_norms)
-
-
-# --------------------------------------------------------------------------- normal flow
-
-class NormalFlowParams(Parameters):
-    depth: Optional[float] = _pos()
-    slope: Optional[float] = _pos()
-    manning: Optional[float] = _pos()
-    margin: Optional[float] = Field(default=None, ge=0, allow_inf_nan=False)
-    band: float = Field(default=NORMAL_FLOW_BAND, gt=0, allow_inf_nan=False)
-    x_min: Optional[float] = _num()
-    x_max: Optional[float] = _num()
-
-
-def bed_slope(scene, solution: str = "normal_flow") -> float:
-    """S = -db/dx of a plane bed falling along +x and level across (else
-    :class:`ParameterError` on ``slope``)."""
-    from ..scenario.series import evaluate
-
-    a, b = (float(v) for v in scene.domain.x)
-    ya, yb = plane_y(scene, "slope", solution)
-    xs = np.linspace(a, b, 65)
-    rows = [np.asarray(evaluate(scene.bed.elevation, xs, np.full_like(xs, yv)), float)
-            * np.ones_like(xs) for yv in np.linspace(ya, yb, 5)]
-    z = np.array(rows)
-    slope = -np.polyfit(xs, z[0], 1)[0]
-    resid = np.max(np.abs(z - (z[0, 0] - slope * (xs - xs[0]))))
-    scale = max(1.0, abs(slope) * (b - a))
-    if not slope > 0 or resid > 1e-9 * scale:
-        raise ParameterError("slope", "the bed is not a plane falling along +x and level "
-                             "across; give slope", solution)
-    return float(slope)
-
-
-def normal_flow_from_scene(scene, solution: str) -> dict:
-    def manning():
-        v = constant(scene.bed.manning_n)
-        if v is None or v <= 0:
-            raise ParameterError("manning", "bed.manning_n is not one positive number; give "
-                                 "manning", solution)
-        return v
-
-    def depth():
-        right = getattr(scene.boundary, "right", None)
-        v = constant(getattr(right, "depth", None)) if right is not None else None
-        if v is None and len(scene.water) == 1 and scene.water[0].depth is not None:
-            v = constant(scene.water[0].depth)
-        if v is None or v <= 0:
-            raise ParameterError("depth", "neither boundary.right.depth nor the water region "
-                                 "gives one depth; give depth", solution)
-        return v
-
-    def margin():
-        return NORMAL_FLOW_MARGIN * (float(scene.domain.x[1]) - float(scene.domain.x[0]))
-
-    return {"slope": lambda: bed_slope(scene, solution), "manning": manning, "depth": depth,
-            "margin": margin, "x_min": lambda: float(scene.domain.x[0]),
-            "x_max": lambda: float(scene.domain.x[1])}
-
-
-def normal_velocity(p) -> float:
-    return p.depth ** (2.0 / 3.0) * math.sqrt(p.slope) / p.manning
-
-
-def _dev(sim, ref):
-    return float(np.max(np.abs(np.nan_to_num(sim, nan=0.0) / ref - 1.0))) if np.size(sim) \
-        else math.nan
-
-
-def normal_flow_metrics(rec, run, i, p) -> None:
-    """The normal_flow record fields (module docstring) of output ``i``."""
-    from ..compare.norms import norms, put
-
-    un = normal_velocity(p)
-    lo, hi = p.x_min + p.margin, p.x_max - p.margin
-    xg = run.grid["x"]
-    reach = (xg >= lo) & (xg <= hi)
-    hg, ug = run.grid["h"][i][..., reach], run.grid["u"][i][..., reach]
-    rec.update(depth=p.depth, slope=p.slope, manning=p.manning, u_normal=un, reach_lo=lo,
-               reach_hi=hi, band=p.band)
-    rec["h_dev_grid"] = _dev(hg, p.depth)
-    rec["u_dev_grid"] = _dev(ug, un)
-    vg = run.grid.get("v")
-    rec["v_dev_grid"] = float(np.max(np.abs(np.nan_to_num(vg[i][..., reach])))) / un \
-        if vg is not None else math.nan
-    part = run.particles
-    xp = part["x"][:, i]
-    sel = np.isfinite(xp) & (xp >= lo) & (xp <= hi)
-    rec["h_dev_particles"] = _dev(part["h"][sel, i], p.depth)
-    rec["u_dev_particles"] = _dev(part["u"][sel, i], un)
-    rec["v_dev_particles"] = float(np.max(np.abs(np.nan_to_num(part["v"][sel, i])))) / un \
-        if "v" in part and sel.any() else math.nan
-    devs = [rec[f"{q}_dev_{w}"] for q in "huv" for w in ("grid", "particles")]
-    rec["uniform"] = bool(all(np.isfinite(d) and d <= p.band for d in devs))
-    put(rec, "h", norms(hg.ravel(), np.full(hg.size, p.depth)))
-    put(rec, "u", norms(ug.ravel(), np.full(ug.size, un)))
-
-
-NORMAL_FLOW_TABLE = Table(
-    "Normal flow: uniform depth and velocity away from the open ends",
-    ("t", "dx", "depth", "u_normal", "reach_lo", "reach_hi", "band", "h_dev_grid",
-     "u_dev_grid", "v_dev_grid", "h_dev_particles", "u_dev_particles", "v_dev_particles",
-     "uniform"),
-    "u_normal = d^(2/3) S^(1/2) / n (Manning); *_dev = max |h/d - 1|, max |u/u_normal - 1|, "
-    "max |v|/u_normal over reach_lo..reach_hi (margin clear of each open end) on the grid "
-    "(dry = 0) and at the particles; uniform: all within band.")
-
-
-def normal_flow_summary(r, f) -> str:
-    return (f"normal flow d = {f(r.get('depth'), '.4g')} m, u = {f(r.get('u_normal'), '.4g')} "
-            f"m/s: depth within {f(r.get('h_dev_grid'))} (grid) / "
-            f"{f(r.get('h_dev_particles'))} (particles), velocity within "
-            f"{f(r.get('u_dev_grid'))} / {f(r.get('u_dev_particles'))} over "
-            f"[{f(r.get('reach_lo'), '.4g')}, {f(r.get('reach_hi'), '.4g')}] m (band "
-            f"{f(r.get('band'))}: {'uniform' if r.get('uniform') else 'NOT uniform'})")
-
-
-@register
-class NormalFlow(ExactSolution):
-    """Uniform flow on a slope with Manning friction: h = d, u = d^(2/3) S^(1/2) / n."""
-
-    name = "normal_flow"
-    title = "normal flow (Manning)"
-    dims = (2,)
-    Params = NormalFlowParams
-    report = ReportSpec(tables=(NORMAL_FLOW_TABLE,), summary=normal_flow_summary,
-                        sweep_columns=("h_dev_grid", "u_dev_grid"),
-                        caption="Centre line; black: the normal depth and velocity.")
-
-    def from_scene(self, scene):
-        return normal_flow_from_scene(scene, self.name)
-
-    def profiles(self, p, x, t, tracer=None):
-        x = np.asarray(x, float)
-        return np.full(x.shape, p.depth), np.full(x.shape, normal_velocity(p)), None
-
-    def metrics(self, rec, run, i, t, p):
-        normal_flow_metrics(rec, run, i, p)

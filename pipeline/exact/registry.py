@@ -136,7 +136,14 @@ class ExactSolution:
         if missing:
             raise ParameterError(missing[0], "not given and not taken from the scene",
                                  self.name)
-        p = self.Params.model_validate(vals)
+        try:
+            p = self.Params.model_validate(vals)
+        except ValidationError as exc:      # a value the scene gave breaks a constraint
+            err = exc.errors()[0]
+            key = ".".join(str(v) for v in err["loc"]) or "?"
+            raise ParameterError(key, f"{err['msg']} (got {err.get('input')!r}, "
+                                 f"{'given' if key in (given or {}) else 'from the scene'})",
+                                 self.name) from None
         p._scene = scene
         return p
 
@@ -172,8 +179,8 @@ def register(cls):
 
 def _load() -> None:
     """Import the modules that register the shipped solutions (idempotent)."""
-    from . import judge_advection, judge_dambreak, judge_steady  # noqa: F401
-    from . import judge_disk, judge_invariants, judge_plane  # noqa: F401
+    from . import judge_advection, judge_dambreak, judge_steady, judge_sloshing  # noqa: F401
+    from . import judge_plane, judge_normal, judge_disk, judge_invariants  # noqa: F401
     from . import judge_spill  # noqa: F401
 
 

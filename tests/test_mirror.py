@@ -1,0 +1,179 @@
+"""Dam breaks run in either direction (``pipeline.exact.mirror``): a scene with its deep side
+on the right is the mirror image of one with it on the left. The solver is symmetric under
+x -> 2 x0 - x, u -> -u (to round-off: the same particles, visited in the other order), and
+the judges must say so: the same errors, the positions reflected, the scene's own sides."""
+import numpy as np
+import pytest
+
+from pipeline.compare import run_metrics
+from pipeline.exact import registry
+from pipeline.exact.registry import ParameterError
+from pipeline.runner import run_to_files
+from pipeline.scenario import load_scene
+
+SCENES = """
+title = "mirrored dam breaks"
+description = "either direction"
+[defaults.domain]
+left = "wall"
+right = "wall"
+[defaults.numerics]
+dx = 0.5
+cfl = 0.25
+h_max_factor = 25.0
+
+[[case]]
+name = "stoker_right"
+domain.x = [0.0, 200.0]
+water = [{x = [0.0, 100.0], depth = 2.0}, {x = [100.0, 200.0], depth = 0.5}]
+tracer.C.initial = [{x = [0.0, 100.0], value = 1.0}, {x = [100.0, 200.0], value = 0.25}]
+output.times = [6.0]
+output.grid_dx = 0.25
+compare.exact = "stoker"
+
+[[case]]
+name = "stoker_left"
+domain.x = [0.0, 200.0]
+water = [{x = [0.0, 100.0], depth = 0.5}, {x = [100.0, 200.0], depth = 2.0}]
+tracer.C.initial = [{x = [0.0, 100.0], value = 0.25}, {x = [100.0, 200.0], value = 1.0}]
+output.times = [6.0]
+output.grid_dx = 0.25
+compare.exact = "stoker"
+
+[[case]]
+name = "ritter_right"
+domain.x = [0.0, 60.0]
+water = [{x = [0.0, 20.0], depth = 0.4}]
+output.times = [3.0]
+output.grid_dx = 0.1
+compare.exact = "ritter"
+
+[[case]]
+name = "ritter_left"
+domain.x = [0.0, 60.0]
+water = [{x = [40.0, 60.0], depth = 0.4}]
+output.times = [3.0]
+output.grid_dx = 0.1
+compare.exact = "ritter"
+"""
+
+SAME = ("l1_h", "l2_h", "linf_h", "l1_u", "l1_h_domain_mean")
+STOKER_POS = ("shock_exact", "shock_x", "contact_exact", "contact_x")
+RITTER_POS = ("front_exact", "front_particle", "front_grid")
+
+
+@pytest.fixture(scope="module")
+def records(tmp_path_factory):
+    d = tmp_path_factory.mktemp("mirror")
+    path = d / "mirror.toml"
+    path.write_text(SCENES)
+    out = {}
+    for name in ("stoker_right", "stoker_left", "ritter_right", "ritter_left"):
+        scene = load_scene(str(path), name)
+        paths = run_to_files(scene, str(d / name), progress=False)
+        (rec,) = run_metrics(paths["summary"].parent, scene).values()
+        out[name] = rec
+    return out
+
+
+@pytest.mark.parametrize("kind, pos, errs, x0", [
+    ("stoker", STOKER_POS, ("shock_err", "contact_err", "h_m_rel_err", "l1_c"), 100.0),
+    ("ritter", RITTER_POS, ("front_err_particle", "front_err_grid"), None),
+])
+def test_mirrored_dam_break_is_judged_alike(records, kind, pos, errs, x0):
+    r, m = records[f"{kind}_right"], records[f"{kind}_left"]
+    assert r["direction"] == 1 and m["direction"] == -1
+    x0 = x0 if x0 is not None else r["x0"]
+    if kind == "ritter":     # the columns' dams: 20 m and 40 m, the mirror about x = 30 m
+        assert (r["x0"], m["x0"]) == (20.0, 40.0)
+        centre = 30.0
+    else:
+        centre = x0
+    for k in SAME + errs:
+        # the same run seen in the mirror: the same numbers to round-off
+        assert m[k] == pytest.approx(r[k], rel=1e-9, abs=1e-12), k
+    for k in pos:
+        assert m[k] == pytest.approx(2.0 * centre - r[k], abs=1e-9), k
+    # the solution's own check: the exact positions lie on the side the water runs to
+    lead = "front_exact" if kind == "ritter" else "shock_exact"
+    assert r[lead] > r["x0"] and m[lead] < m["x0"]
+
+
+def test_mirrored_stoker_keeps_the_scenes_sides(records):
+    r, m = records["stoker_right"], records["stoker_left"]
+    assert (r["h_left"], r["h_right"]) == (2.0, 0.5)
+    assert (m["h_left"], m["h_right"]) == (0.5, 2.0)
+    assert (m["C_left"], m["C_right"]) == (0.25, 1.0)
+    assert m["reach_lo"] == pytest.approx(200.0 - r["reach_hi"]) and m["reach_lo"] < m["reach_hi"]
+    # and the judge is right in both: the middle state and the shock within a spacing
+    for rec in (r, m):
+        assert abs(rec["h_m_rel_err"]) < 1e-3 and abs(rec["shock_err_dx"]) < 1.0
+
+
+def test_mirrored_profiles():
+    """The exact profiles of the mirror: h(x) = h'(2 x0 - x), u(x) = -u'(2 x0 - x)."""
+    sol = registry.get("stoker")
+    p = sol.Params(x0=10.0, h_left=1.0, h_right=0.3, C_left={"C": 1.0}, C_right={"C": 0.0},
+                   g=9.81)
+    q = sol.Params(x0=10.0, h_left=0.3, h_right=1.0, C_left={"C": 0.0}, C_right={"C": 1.0},
+                   g=9.81)
+    x = np.linspace(0.0, 20.0, 401)
+    h, u, c = sol.profiles(p, x, 2.0, tracer="C")
+    hm, um, cm = sol.profiles(q, 20.0 - x, 2.0, tracer="C")
+    np.testing.assert_allclose(hm, h, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(um, -u, rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(cm, c)
+
+
+def test_ritter_needs_one_dry_side():
+    sol = registry.get("ritter")
+    with pytest.raises(ParameterError, match="dry bed on the other"):
+        sol.resolve(None, {"x0": 1.0, "h_left": 1.0, "h_right": 0.5, "g": 9.81,
+                           "C_left": {}, "C_right": {}})
+
+
+PLANE = """
+title = "mirrored 2D dam breaks"
+description = "either direction"
+[defaults.domain]
+x = [0.0, 3.0]
+y = [0.0, 0.5]
+[defaults.numerics]
+dx = 0.05
+h_max_factor = 25.0
+[defaults.output]
+times = [0.2]
+grid_dx = 0.025
+[defaults.compare]
+exact = "ritter_2d"
+
+[[case]]
+name = "right"
+water = [{x = [0.0, 1.0], depth = 0.4}]
+tracer.C.initial = [{x = [0.0, 1.0], value = 1.0}]
+
+[[case]]
+name = "left"
+water = [{x = [2.0, 3.0], depth = 0.4}]
+tracer.C.initial = [{x = [2.0, 3.0], value = 1.0}]
+"""
+
+
+def test_mirrored_column_in_the_plane(tmp_path):
+    """A 2D column against the right wall runs towards -x: the dam is its left end, the
+    centre line is judged in the mirror, alike to round-off."""
+    path = tmp_path / "plane.toml"
+    path.write_text(PLANE)
+    rec = {}
+    for name in ("right", "left"):
+        scene = load_scene(str(path), name)
+        paths = run_to_files(scene, str(tmp_path / name), progress=False)
+        (rec[name],) = run_metrics(paths["summary"].parent, scene).values()
+    r, m = rec["right"], rec["left"]
+    assert (r["x0"], m["x0"], r["direction"], m["direction"]) == (1.0, 2.0, 1, -1)
+    assert m["t_valid"] == pytest.approx(r["t_valid"]) and r["exact_valid"] and m["exact_valid"]
+    for k in ("l1_h", "l1_u", "l1_h_domain_mean", "front_err_particle", "front_err_grid"):
+        assert m[k] == pytest.approx(r[k], rel=1e-9, abs=1e-12), k
+    for k in ("front_exact", "front_particle", "front_grid"):
+        assert m[k] == pytest.approx(3.0 - r[k], abs=1e-9), k
+    assert r["l1_h"] < 0.05          # and Ritter's: 2.8 % at dx = 0.05 m, t = 0.2 s
