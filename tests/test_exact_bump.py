@@ -99,13 +99,19 @@ def test_generic_bed_path_matches_default(xs):
     assert goutal_maurel_jump(bed=lambda z: bump_bed(z)) == pytest.approx(xs, abs=1e-7)
 
 
-def test_not_transcritical_raises():
-    with pytest.raises(ValueError):
-        goutal_maurel(1.0, h_out=0.1)  # below critical depth
-    with pytest.raises(ValueError):
-        goutal_maurel(1.0, h_out=0.2)  # supercritical flow reaches the outlet
-    with pytest.raises(ValueError):
-        goutal_maurel(1.0, h_out=0.5)  # drowned crest: subcritical everywhere
+def test_the_outlet_chooses_the_regime():
+    """The other two steady regimes (SWASHES 3.1.1, 3.1.2) instead of an error: q = 1 m^2/s
+    (h_c = 0.467 m) with an outlet below h_c, ones too low for a jump inside the channel, one
+    with a jump, and one that drowns the crest (E_down - b_max >= 3/2 h_c: h_out = 1 m) (tests/test_bump_regimes.py checks their profiles)."""
+    from pipeline.exact.bump import bump_regime
+
+    assert bump_regime(1.0, h_out=0.1) == "transcritical"      # below critical depth
+    assert bump_regime(1.0, h_out=0.2) == "transcritical"      # the jump would lie beyond
+    assert bump_regime(1.0, h_out=0.5) == "transcritical"      # the jump would lie beyond
+    assert bump_regime(1.0, h_out=0.8) == "jump"
+    assert bump_regime(1.0, h_out=1.0) == "subcritical"        # drowned crest
+    assert bump_regime(1.0, h_out=None) == "transcritical"     # a supercritical outflow
+    assert goutal_maurel_jump(1.0, h_out=1.0) == float("inf")
 
 
 def test_travel_time(grid, xs):

@@ -33,6 +33,18 @@ subcritical root lies in ``(h_c, a)`` and the supercritical one in
 run to the last bit) is used rather than Newton because ``F'(h_c) = 0``: the
 two roots merge at the crest. The jump position is found with ``brentq``.
 
+The other two steady regimes over a bump (SWASHES 3.1.1 and 3.1.2) come out of the same
+construction, chosen by the downstream control (``regime`` of the profile):
+
+* ``"subcritical"``: the outlet's head drowns the crest (``E_down - b_max >= 3/2 h_c``):
+  the subcritical root of ``q^2/(2 g h^2) + h + b = E_down`` everywhere, no critical
+  point, no jump;
+* ``"transcritical"``: no downstream depth (``h_out`` None: a supercritical outflow), or
+  one at or below ``h_c``, or one too low for a jump inside the channel: subcritical
+  upstream of the crest and supercritical down to the outlet on ``E_up``, no jump
+  (``x_s`` = inf);
+* ``"jump"``: otherwise, as above.
+
 With the defaults the jump is at ``x_s = 11.6655 m``, ``h(0) = 0.41373 m``
 (``u(0) = 0.4351 m/s``), ``h_c = 0.14889 m``.
 
@@ -48,6 +60,7 @@ shock").
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Callable
@@ -61,6 +74,7 @@ __all__ = [
     "critical_depth",
     "goutal_maurel",
     "goutal_maurel_jump",
+    "bump_regime",
     "travel_time",
     "pulsed_tracer",
 ]
@@ -142,6 +156,7 @@ class _Profile:
     e_down: float
     x_s: float
     breaks: tuple
+    regime: str = "jump"
 
 
 def _find_crest(bed: Callable, length: float = CHANNEL_LENGTH) -> tuple[float, float]:
@@ -158,8 +173,9 @@ def _find_crest(bed: Callable, length: float = CHANNEL_LENGTH) -> tuple[float, f
 
 
 def _build(q, h_out, g, bed, length=CHANNEL_LENGTH) -> _Profile:
-    q, h_out, g = float(q), float(h_out), float(g)
-    if not (q > 0.0 and h_out > 0.0 and g > 0.0):
+    q, g = float(q), float(g)
+    h_out = None if h_out is None else float(h_out)
+    if not (q > 0.0 and (h_out is None or h_out > 0.0) and g > 0.0):
         raise ValueError(f"q, h_out and g must be positive, got {q!r}, {h_out!r}, {g!r}")
     default = bed is None
     bed_fn = bump_bed if default else bed
@@ -172,9 +188,13 @@ def _build(q, h_out, g, bed, length=CHANNEL_LENGTH) -> _Profile:
     b_out = float(bed_fn(length))
     h_c = critical_depth(q, g)
     e_up = _head(h_c, q, g) + b_max
+
+    def made(regime, e_down=math.nan, x_s=math.inf, brk=breaks):
+        return _Profile(q, h_out, g, bed_fn, x_c, b_max, h_c, e_up, e_down, x_s, brk, regime)
+
+    if h_out is None or h_out <= h_c:      # nothing imposed downstream: the crest controls
+        return made("transcritical")
     e_down = _head(h_out, q, g) + b_out
-    if h_out <= h_c:
-        raise ValueError(f"h_out = {h_out} is not subcritical (h_c = {h_c:.6g}): no jump")
 
     def sub_down(x):
         return _roots(e_down - bed_fn(x), q, g, "sub")
@@ -186,17 +206,14 @@ def _build(q, h_out, g, bed, length=CHANNEL_LENGTH) -> _Profile:
         return float(_momentum(sup_up(x), q, g) - _momentum(sub_down(x), q, g))
 
     # The downstream subcritical branch exists where E_down - b(x) >= 3/2 h_c.
-    if e_down - b_max >= 1.5 * h_c:
-        raise ValueError("downstream head drowns the crest: flow is subcritical "
-                         "everywhere, not transcritical")
+    if e_down - b_max >= 1.5 * h_c:        # the outlet's head drowns the crest
+        return made("subcritical", e_down)
     x_a = brentq(lambda x: float(e_down - bed_fn(x)) - 1.5 * h_c, x_c, length,
                  xtol=1e-14, rtol=4 * np.finfo(float).eps)
-    if f(length) >= 0.0:
-        raise ValueError("supercritical flow reaches the outlet: h_out too small for a "
-                         "jump inside the channel")
+    if f(length) >= 0.0:                   # too low for a jump inside: it leaves supercritical
+        return made("transcritical", e_down)
     x_s = brentq(f, x_a, length, xtol=1e-14, rtol=4 * np.finfo(float).eps)
-    breaks = tuple(sorted(set(breaks + (x_s,))))
-    return _Profile(q, h_out, g, bed_fn, x_c, b_max, h_c, e_up, e_down, x_s, breaks)
+    return made("jump", e_down, x_s, tuple(sorted(set(breaks + (x_s,)))))
 
 
 @lru_cache(maxsize=32)
@@ -206,17 +223,21 @@ def _build_default(q, h_out, g, length=CHANNEL_LENGTH) -> _Profile:
 
 def _profile(q, h_out, g, bed, length=CHANNEL_LENGTH) -> _Profile:
     if bed is None:
-        return _build_default(float(q), float(h_out), float(g), float(length))
+        return _build_default(float(q), None if h_out is None else float(h_out), float(g),
+                              float(length))
     return _build(q, h_out, g, bed, length)
 
 
 def _depth(x, p: _Profile) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     b = np.asarray(p.bed(x), dtype=float)
+    if p.regime == "subcritical":
+        return _roots(p.e_down - b, p.q, p.g, "sub").astype(float)
     h_sub_up = _roots(p.e_up - b, p.q, p.g, "sub")
     h_sup = _roots(p.e_up - b, p.q, p.g, "super")
     h_sub_down = _roots(p.e_down - b, p.q, p.g, "sub")
-    h = np.where(x < p.x_crest, h_sub_up, np.where(x < p.x_s, h_sup, h_sub_down))
+    h = np.where(x < p.x_crest, h_sub_up, np.where(x < p.x_s, h_sup, h_sub_down)) \
+        if p.regime == "jump" else np.where(x < p.x_crest, h_sub_up, h_sup)
     h = np.where(x == p.x_crest, p.h_c, h)
     return h.astype(float)
 
@@ -270,10 +291,15 @@ def goutal_maurel_jump(q=0.18, h_out=0.33, g=_G, bed=None, length=CHANNEL_LENGTH
     ``M(h) = q^2/(g h) + h^2/2``, on the part of the channel downstream of the
     crest where the downstream subcritical branch exists. Equivalent to the
     conjugate-depth relation ``h2/h1 = (sqrt(1 + 8 Fr1^2) - 1)/2``. Defaults:
-    ``x_s = 11.6655 m``. Raises ``ValueError`` when the flow is not
-    transcritical with a jump inside the channel.
+    ``x_s = 11.6655 m``; ``inf`` when the flow has no jump (the ``"subcritical"`` and
+    ``"transcritical"`` regimes of the module docstring).
     """
     return float(_profile(q, h_out, g, bed, length).x_s)
+
+
+def bump_regime(q=0.18, h_out=0.33, g=_G, bed=None, length=CHANNEL_LENGTH) -> str:
+    """``"subcritical"``, ``"transcritical"`` or ``"jump"`` (module docstring)."""
+    return _profile(q, h_out, g, bed, length).regime
 
 
 # Gauss-Legendre nodes for the travel-time integral.

@@ -7,23 +7,28 @@ particles (|u| on a line, sqrt(u^2 + v^2) in the plane), ``eta_dev`` the largest
 of the particles' free surface since t = 0 (m), ``linf_u`` / ``linf_eta`` the same on the
 grid.
 
-Bump: the steady Goutal-Maurel flow of the imposed discharge ``q`` (left boundary) and
-outflow depth ``h_out`` (right boundary) over the scene's bed, and ``C(x, t) =
+Bump: the steady flow of the imposed discharge ``q`` (left boundary) and outflow depth
+``h_out`` (right boundary; none for a supercritical outflow) over the scene's bed, in the
+regime the outlet sets (``regime``: ``"jump"`` as Goutal-Maurel, ``"subcritical"``,
+``"transcritical"`` without a jump; ``pipeline.exact.bump``), on a channel from
+``x_start``, and ``C(x, t) =
 C_in(t - tau(x))`` of the inflow pulses (``c_in`` for ``width`` s every ``period`` s, read
 from the left boundary's tracer series). Record fields: the six h/u norms,
 l1_h_domain_mean; jump_exact, jump_x (first upward crossing of the mean of the two
-conjugate depths downstream of the crest half way to the jump), jump_err; q_uniformity
-(max |h u / q - 1| away from the jump by 0.3 of the crest-to-jump distance);
+conjugate depths downstream of the crest half way to the jump), jump_err (NaN without a
+jump); q_uniformity (max |h u / q - 1| away from the jump by 0.3 of the crest-to-jump
+distance; everywhere without one);
 l1_c_particles ... and c_min / c_max at the particles.
 """
 from __future__ import annotations
 
+import math
 from typing import Optional
 
 import numpy as np
 from pydantic import Field
 
-from .bump import _profile, bump_bed, goutal_maurel, goutal_maurel_jump, pulsed_tracer, \
+from .bump import _profile, bump_bed, goutal_maurel, pulsed_tracer, \
     travel_time
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 
@@ -136,6 +141,8 @@ class BumpParams(Parameters):
     q: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
     h_out: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
     length: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
+    #: the channel's upstream end (the bump's coordinates run from it)
+    x_start: Optional[float] = Field(default=None, allow_inf_nan=False)
     g: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
     tracer: Optional[str] = None
     period: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
@@ -145,7 +152,9 @@ class BumpParams(Parameters):
 
 @register
 class Bump(ExactSolution):
-    """Steady transcritical flow with a jump over a bump (Goutal-Maurel), pulsed tracer."""
+    """Steady flow over a bump (Goutal-Maurel), pulsed tracer: transcritical with a jump, or,
+    as the outlet decides, subcritical everywhere or transcritical without a jump (a
+    supercritical outflow, ``h_out`` None: ``bump.bump_regime``)."""
 
     name = "bump"
     title = "Goutal-Maurel steady flow + pulsed tracer"
@@ -165,6 +174,8 @@ class Bump(ExactSolution):
             def get():
                 b = getattr(scene.boundary, side)
                 v = None if b is None else getattr(b, key)
+                if v is None and side == "right" and scene.domain.right == "outflow":
+                    return None                 # a supercritical outflow imposes nothing
                 if not isinstance(v, (int, float)) or isinstance(v, bool):
                     name = "q" if key == "discharge" else "h_out"
                     raise ParameterError(name, f"boundary.{side}.{key} is not one constant "
@@ -182,7 +193,9 @@ class Bump(ExactSolution):
                 if "p" not in cache:
                     left = scene.boundary.left
                     name = tracer()
-                    if name is None or left is None or name not in left.tracer:
+                    if name is None:
+                        return None             # no tracer: no pulses to judge
+                    if left is None or name not in left.tracer:
                         raise ParameterError(key, "no inflow tracer series in the scene; give "
                                              "period, width and c_in", self.name)
                     try:
@@ -195,7 +208,8 @@ class Bump(ExactSolution):
 
         a, b = (float(v) for v in scene.domain.x)
         return {"q": boundary("left", "discharge"), "h_out": boundary("right", "depth"),
-                "length": lambda: b - a, "g": lambda: float(scene.physics.g),
+                "length": lambda: b - a, "x_start": lambda: a,
+                "g": lambda: float(scene.physics.g),
                 "tracer": tracer, "period": pulse("period"), "width": pulse("width"),
                 "c_in": pulse("c_in")}
 
@@ -207,18 +221,19 @@ class Bump(ExactSolution):
             return None
         from ..scenario import bed_elevation
 
+        a = p.x_start or 0.0
         xs = np.linspace(0.0, p.length, 2501)
-        b = np.asarray(bed_elevation(scene, xs), float)
+        b = np.asarray(bed_elevation(scene, xs + a), float)
         if p.length == 25.0 and np.max(np.abs(b - bump_bed(xs))) < 1e-12:
             return None
-        return lambda x: np.asarray(bed_elevation(scene, np.atleast_1d(np.asarray(x, float))),
-                                    float).reshape(np.shape(x))
+        return lambda x: np.asarray(bed_elevation(
+            scene, np.atleast_1d(np.asarray(x, float)) + a), float).reshape(np.shape(x))
 
     def _kw(self, p):
         return dict(q=p.q, h_out=p.h_out, g=p.g, bed=self.bed(p), length=p.length)
 
     def profiles(self, p, x, t, tracer=None):
-        x = np.asarray(x, float)
+        x = np.asarray(x, float) - (p.x_start or 0.0)     # from the channel's upstream end
         kw = self._kw(p)
         h, u = goutal_maurel(x, **kw)
         c = None
@@ -237,15 +252,21 @@ class Bump(ExactSolution):
         put(rec, "h", norms(hg, he))
         put(rec, "u", norms(ug, ue))
         rec["l1_h_domain_mean"] = float(np.mean(np.abs(np.nan_to_num(hg, nan=0.0) - he)))
-        xs = goutal_maurel_jump(**kw)
-        x_crest = _profile(p.q, p.h_out, p.g, kw["bed"], p.length).x_crest
-        mid = 0.5 * (float(goutal_maurel(xs - 1e-6, **kw)[0])
-                     + float(goutal_maurel(xs + 1e-6, **kw)[0]))
-        sel = (xg > x_crest + 0.5 * (xs - x_crest)) & np.isfinite(hg)
-        rec["jump_exact"] = xs
-        rec["jump_x"] = crossing(xg[sel], hg[sel], mid, falling=False)
-        rec["jump_err"] = rec["jump_x"] - xs
-        away = np.abs(xg - xs) > JUMP_CLEARANCE * (xs - x_crest)
+        prof = _profile(p.q, p.h_out, p.g, kw["bed"], p.length)
+        a = p.x_start or 0.0
+        rec["regime"] = prof.regime
+        if prof.regime == "jump":
+            xs, x_crest = prof.x_s, prof.x_crest
+            mid = 0.5 * (float(goutal_maurel(xs - 1e-6, **kw)[0])
+                         + float(goutal_maurel(xs + 1e-6, **kw)[0]))
+            sel = (xg - a > x_crest + 0.5 * (xs - x_crest)) & np.isfinite(hg)
+            rec["jump_exact"] = xs + a
+            rec["jump_x"] = crossing(xg[sel], hg[sel], mid, falling=False)
+            rec["jump_err"] = rec["jump_x"] - rec["jump_exact"]
+            away = np.abs(xg - a - xs) > JUMP_CLEARANCE * (xs - x_crest)
+        else:                               # no jump: the discharge uniform everywhere
+            rec["jump_exact"] = rec["jump_x"] = rec["jump_err"] = math.nan
+            away = np.ones(xg.shape, bool)
         rec["q_uniformity"] = float(np.nanmax(np.abs(hg[away] * ug[away] / p.q - 1.0)))
         name = p.tracer
         if name is not None and name in run.particles:
