@@ -30,7 +30,8 @@ NORMAL_FLOW_MARGIN = 0.1
 
 class NormalFlowParams(Parameters):
     depth: Optional[float] = _pos()
-    slope: Optional[float] = _pos()
+    #: S = -db/dx: > 0 the flow runs towards +x, < 0 towards -x
+    slope: Optional[float] = _num()
     manning: Optional[float] = _pos()
     margin: Optional[float] = Field(default=None, ge=0, allow_inf_nan=False)
     band: float = Field(default=NORMAL_FLOW_BAND, gt=0, allow_inf_nan=False)
@@ -39,22 +40,25 @@ class NormalFlowParams(Parameters):
 
 
 def bed_slope(scene, solution: str = "normal_flow") -> float:
-    """S = -db/dx of a plane bed falling along +x and level across (else
-    :class:`ParameterError` on ``slope``)."""
+    """S = -db/dx of a plane bed falling along x (either way) and, in the plane, level
+    across (else :class:`ParameterError` on ``slope``)."""
     from ..scenario.series import evaluate
 
     a, b = (float(v) for v in scene.domain.x)
-    ya, yb = plane_y(scene, "slope", solution)
     xs = np.linspace(a, b, 65)
-    rows = [np.asarray(evaluate(scene.bed.elevation, xs, np.full_like(xs, yv)), float)
-            * np.ones_like(xs) for yv in np.linspace(ya, yb, 5)]
+    if getattr(scene, "ndim", 1) == 2:
+        ya, yb = plane_y(scene, "slope", solution)
+        rows = [np.asarray(evaluate(scene.bed.elevation, xs, np.full_like(xs, yv)), float)
+                * np.ones_like(xs) for yv in np.linspace(ya, yb, 5)]
+    else:
+        rows = [np.asarray(evaluate(scene.bed.elevation, xs), float) * np.ones_like(xs)]
     z = np.array(rows)
     slope = -np.polyfit(xs, z[0], 1)[0]
     resid = np.max(np.abs(z - (z[0, 0] - slope * (xs - xs[0]))))
     scale = max(1.0, abs(slope) * (b - a))
-    if not slope > 0 or resid > 1e-9 * scale:
-        raise ParameterError("slope", "the bed is not a plane falling along +x and level "
-                             "across; give slope", solution)
+    if slope == 0.0 or resid > 1e-9 * scale:
+        raise ParameterError("slope", "the bed is not a plane falling along x (and level "
+                             "across); give slope", solution)
     return float(slope)
 
 
@@ -67,12 +71,15 @@ def normal_flow_from_scene(scene, solution: str) -> dict:
         return v
 
     def depth():
-        right = getattr(scene.boundary, "right", None)
-        v = constant(getattr(right, "depth", None)) if right is not None else None
+        # the outflow's depth (downstream: right where the bed falls along +x, else left)
+        side = "right" if scene.domain.right == "outflow" or scene.domain.left != "outflow" \
+            else "left"
+        bnd = getattr(scene.boundary, side, None)
+        v = constant(getattr(bnd, "depth", None)) if bnd is not None else None
         if v is None and len(scene.water) == 1 and scene.water[0].depth is not None:
             v = constant(scene.water[0].depth)
         if v is None or v <= 0:
-            raise ParameterError("depth", "neither boundary.right.depth nor the water region "
+            raise ParameterError("depth", f"neither boundary.{side}.depth nor the water region "
                                  "gives one depth; give depth", solution)
         return v
 
@@ -85,7 +92,8 @@ def normal_flow_from_scene(scene, solution: str) -> dict:
 
 
 def normal_velocity(p) -> float:
-    return p.depth ** (2.0 / 3.0) * math.sqrt(p.slope) / p.manning
+    """u = d^(2/3) |S|^(1/2) / n, signed as the slope (down the bed)."""
+    return math.copysign(p.depth ** (2.0 / 3.0) * math.sqrt(abs(p.slope)) / p.manning, p.slope)
 
 
 def _dev(sim, ref):
@@ -107,16 +115,17 @@ def normal_flow_metrics(rec, run, i, p) -> None:
     rec["h_dev_grid"] = _dev(hg, p.depth)
     rec["u_dev_grid"] = _dev(ug, un)
     vg = run.grid.get("v")
-    rec["v_dev_grid"] = float(np.max(np.abs(np.nan_to_num(vg[i][..., reach])))) / un \
+    rec["v_dev_grid"] = float(np.max(np.abs(np.nan_to_num(vg[i][..., reach])))) / abs(un) \
         if vg is not None else math.nan
     part = run.particles
     xp = part["x"][:, i]
     sel = np.isfinite(xp) & (xp >= lo) & (xp <= hi)
     rec["h_dev_particles"] = _dev(part["h"][sel, i], p.depth)
     rec["u_dev_particles"] = _dev(part["u"][sel, i], un)
-    rec["v_dev_particles"] = float(np.max(np.abs(np.nan_to_num(part["v"][sel, i])))) / un \
+    rec["v_dev_particles"] = float(np.max(np.abs(np.nan_to_num(part["v"][sel, i])))) / abs(un) \
         if "v" in part and sel.any() else math.nan
-    devs = [rec[f"{q}_dev_{w}"] for q in "huv" for w in ("grid", "particles")]
+    devs = [rec[f"{q}_dev_{w}"] for q in ("huv" if run.ndim == 2 else "hu")
+            for w in ("grid", "particles")]
     rec["uniform"] = bool(all(np.isfinite(d) and d <= p.band for d in devs))
     put(rec, "h", norms(hg.ravel(), np.full(hg.size, p.depth)))
     put(rec, "u", norms(ug.ravel(), np.full(ug.size, un)))
@@ -147,7 +156,7 @@ class NormalFlow(ExactSolution):
 
     name = "normal_flow"
     title = "normal flow (Manning)"
-    dims = (2,)
+    dims = (1, 2)
     Params = NormalFlowParams
     report = ReportSpec(tables=(NORMAL_FLOW_TABLE,), summary=normal_flow_summary,
                         sweep_columns=("h_dev_grid", "u_dev_grid"),
