@@ -2,6 +2,8 @@
 on the right is the mirror image of one with it on the left. The solver is symmetric under
 x -> 2 x0 - x, u -> -u (to round-off: the same particles, visited in the other order), and
 the judges must say so: the same errors, the positions reflected, the scene's own sides."""
+import math
+
 import numpy as np
 import pytest
 
@@ -177,3 +179,54 @@ def test_mirrored_column_in_the_plane(tmp_path):
     for k in ("front_exact", "front_particle", "front_grid"):
         assert m[k] == pytest.approx(3.0 - r[k], abs=1e-9), k
     assert r["l1_h"] < 0.05          # and Ritter's: 2.8 % at dx = 0.05 m, t = 0.2 s
+
+
+WET_PLANE = """
+title = "2D wet-bed dam breaks"
+description = "Stoker along the centre line"
+[defaults.domain]
+x = [0.0, 6.0]
+y = [0.0, 0.5]
+[defaults.numerics]
+dx = 0.05
+[defaults.output]
+times = [0.6]
+grid_dx = 0.025
+[defaults.compare]
+exact = "stoker_2d"
+
+[[case]]
+name = "right"
+water = [{x = [0.0, 3.0], depth = 0.5}, {x = [3.0, 6.0], depth = 0.1}]
+tracer.C.initial = [{x = [0.0, 3.0], value = 1.0}]
+
+[[case]]
+name = "left"
+water = [{x = [0.0, 3.0], depth = 0.1}, {x = [3.0, 6.0], depth = 0.5}]
+tracer.C.initial = [{x = [3.0, 6.0], value = 1.0}]
+"""
+
+
+def test_stoker_along_a_channels_centre_line(tmp_path):
+    """``stoker_2d``: the line's Stoker judge on the centre line of a 2D channel, either
+    direction, until the first reflection (t_valid: the rarefaction head at the back wall,
+    3 m / c_L = 1.355 s). The run is scale invariant (error a function of c t / dx): halving
+    dx brings the depth error down (measured L1 h 0.0280 -> 0.0237 at dx 0.05 -> 0.025 m,
+    middle depth -4.4 % -> -4.2 %, the compressed shallow particles reading low; -0.76 % at
+    0.0125 m; the 1D twin at 0.025 m: -0.05 %)."""
+    path = tmp_path / "wet.toml"
+    path.write_text(WET_PLANE)
+    rec = {}
+    for name, dx in (("right", 0.05), ("left", 0.05), ("right", 0.025)):
+        scene = load_scene(str(path), name, [f"numerics.dx={dx}", f"output.grid_dx={dx / 2}"])
+        paths = run_to_files(scene, str(tmp_path / f"{name}{dx}"), progress=False)
+        (rec[name, dx],) = run_metrics(paths["summary"].parent, scene).values()
+    r, m, f = rec["right", 0.05], rec["left", 0.05], rec["right", 0.025]
+    assert (r["direction"], m["direction"]) == (1, -1)
+    assert r["t_valid"] == pytest.approx(3.0 / math.sqrt(9.81 * 0.5)) and r["exact_valid"]
+    for k in ("l1_h", "l1_u", "h_m_rel_err", "shock_err", "contact_err", "linf_v_centre"):
+        assert m[k] == pytest.approx(r[k], rel=1e-9, abs=1e-12), k
+    assert m["shock_x"] == pytest.approx(6.0 - r["shock_x"], abs=1e-9)
+    assert r["linf_v_centre"] < 1e-9                    # the side walls: symmetry planes
+    assert f["l1_h"] < r["l1_h"] < 0.05
+    assert abs(f["h_m_rel_err"]) < 0.05 and abs(f["shock_err_dx"]) < 1.5
