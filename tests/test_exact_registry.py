@@ -19,8 +19,14 @@ SCEN = ROOT / "scenarios"
 def test_registered_names():
     assert set(registry.names()) >= {"ritter", "stoker", "lake_at_rest", "tophat",
                                      "unit_step", "bump"}
-    with pytest.raises(ValueError, match="registered: bump, lake_at_rest, ritter, (spill, )?stoker"):
+    with pytest.raises(ValueError, match="registered: ") as err:
         registry.get("nope")
+    # the names on a line, sorted, then those of the plane
+    line, plane = str(err.value).split("registered: ")[1].split("; in the plane: ")
+    line, plane = line.split(", "), plane.split(", ")
+    assert line == sorted(line) and plane == sorted(plane)
+    assert {"bump", "lake_at_rest", "ritter", "stoker", "thacker", "normal_flow"} <= set(line)
+    assert {"ritter_2d", "stoker_2d", "thacker", "disk", "normal_flow"} <= set(plane)
 
 
 def test_parameters_from_the_scene_and_given():

@@ -3,6 +3,7 @@ on the right is the mirror image of one with it on the left. The solver is symme
 x -> 2 x0 - x, u -> -u (to round-off: the same particles, visited in the other order), and
 the judges must say so: the same errors, the positions reflected, the scene's own sides."""
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -12,6 +13,8 @@ from pipeline.exact import registry
 from pipeline.exact.registry import ParameterError
 from pipeline.runner import run_to_files
 from pipeline.scenario import load_scene
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 SCENES = """
 title = "mirrored dam breaks"
@@ -230,3 +233,33 @@ def test_stoker_along_a_channels_centre_line(tmp_path):
     assert r["linf_v_centre"] < 1e-9                    # the side walls: symmetry planes
     assert f["l1_h"] < r["l1_h"] < 0.05
     assert abs(f["h_m_rel_err"]) < 0.05 and abs(f["shock_err_dx"]) < 1.5
+
+
+def test_disk_carried_towards_minus_x(tmp_path):
+    """Paper case 3 and its mirror image (the bed rising along x, inflow on the right): the
+    normal flow and the disk's leading edge judged alike, the edge the smallest x."""
+    base = (ROOT / "scenarios" / "case3_disk.toml").read_text()
+    mirror = base.replace('left = "inflow"\nright = "outflow"', 'left = "outflow"\nright = "inflow"')
+    mirror = mirror.replace('"1.0 - 0.001 * x"', '"0.001 * x"').replace("2.929", "-2.929")
+    mirror = mirror.replace("[defaults.boundary.left]", "[defaults.boundary.TMP]")
+    mirror = mirror.replace("[defaults.boundary.right]", "[defaults.boundary.left]")
+    mirror = mirror.replace("[defaults.boundary.TMP]", "[defaults.boundary.right]")
+    mirror = mirror.replace("x = [200.0, 300.0]", "x = [700.0, 800.0]").replace(
+        "(x - 250.0)", "(x - 750.0)").replace("x0 = 250.0", "x0 = 750.0")
+    assert mirror.count("x0 = 750.0") == 2 and mirror.count("velocity = -2.929") == 2
+    rec = {}
+    for name, text in (("plus", base), ("minus", mirror)):
+        path = tmp_path / f"{name}.toml"
+        path.write_text(text)
+        scene = load_scene(str(path), "du0", ["numerics.dx=20.0", "output.grid_dx=10.0",
+                                              "output.times=[50.0]"])
+        paths = run_to_files(scene, str(tmp_path / name), progress=False)
+        (rec[name],) = run_metrics(paths["summary"].parent, scene).values()
+    r, m = rec["plus"], rec["minus"]
+    assert (r["direction"], m["direction"]) == (1, -1)
+    assert m["u_normal"] == pytest.approx(-r["u_normal"]) and m["slope"] == pytest.approx(-1e-3)
+    for k in ("h_dev_grid", "u_dev_grid", "le_err_grid", "le_err_particles", "l1_c"):
+        assert m[k] == pytest.approx(r[k], rel=1e-6, abs=1e-9), k
+    for k in ("leading_edge_exact", "leading_edge_grid", "leading_edge_particles"):
+        assert m[k] == pytest.approx(1000.0 - r[k], abs=1e-6), k
+    assert r["uniform"] and m["uniform"] and abs(m["le_err_grid"]) < 20.0   # within dx

@@ -13,7 +13,9 @@ le_exact_minus_paper, le_particles_minus_paper; l1_c, l2_c, linf_c on the whole 
 = 0) against the walled exact; c_min_grid, c_max_grid; c_in_range (particles' C in [0,
 c0]); inside_fraction (exact share of the solute between x_min and x_max), disk_inside
 (>= 1 - 1e-9: the mass drift must then be ~0), exact_applies_c (Du = 0, or the exact
-tracer still inside to 1e-6: the solution has no open ends).
+tracer still inside to 1e-6: the solution has no open ends). A flow towards -x (u < 0)
+is judged in the mirror about x0: "largest x" then reads "smallest x", positions stay in
+the scene's x, errors signed along the flow; ``direction`` records +1 or -1.
 """
 from __future__ import annotations
 
@@ -28,6 +30,7 @@ from .disk import fraction_between, leading_edge, walled_disk_concentration, \
 from .judge_normal import (NORMAL_FLOW_TABLE, NormalFlowParams, normal_flow_from_scene,
                            normal_flow_metrics, normal_flow_summary, normal_velocity)
 from .judge_plane import constant, plane_y
+from .mirror import mirrored_run, unmirror_positions
 from .registry import ExactSolution, ParameterError, ReportSpec, Table, register
 
 __all__ = ["Disk", "disk_parameters", "DEFAULT_THRESHOLD"]
@@ -160,8 +163,9 @@ class Disk(ExactSolution):
             return get
 
         def u():
-            left = getattr(scene.boundary, "left", None)
-            v = constant(getattr(left, "velocity", None)) if left is not None else None
+            side = "right" if scene.domain.right == "inflow" else "left"
+            bnd = getattr(scene.boundary, side, None)
+            v = constant(getattr(bnd, "velocity", None)) if bnd is not None else None
             if v is None and len(scene.water) == 1:
                 v = constant(scene.water[0].velocity)
             if v is None:
@@ -188,6 +192,26 @@ class Disk(ExactSolution):
         return np.full(x.shape, p.depth), np.full(x.shape, normal_velocity(p)), c
 
     def metrics(self, rec, run, i, t, p):
+        """Judged in the frame where the flow runs towards +x: a flow towards -x (u < 0)
+        is mirrored about the disk's x0 (``exact.mirror``), its positions mapped back (the
+        leading edge is then the smallest x with C >= threshold)."""
+        if p.u >= 0.0:
+            self._metrics(rec, run, i, t, p)
+            rec["direction"] = 1
+            return
+        x0 = p.x0
+        pe = p.paper_leading_edge
+        q = p.model_copy(update={
+            "u": -p.u, "slope": -p.slope, "x_min": 2.0 * x0 - p.x_max,
+            "x_max": 2.0 * x0 - p.x_min,
+            "paper_leading_edge": None if pe is None else [2.0 * x0 - v for v in pe]})
+        self._metrics(rec, mirrored_run(run, x0), i, t, q)
+        unmirror_positions(rec, x0, tuple(f"leading_edge_{k}" for k in (
+            "exact", "free", "particles", "grid", "paper")), (("reach_lo", "reach_hi"),))
+        rec["slope"], rec["u_normal"] = p.slope, -rec["u_normal"]
+        rec["direction"] = -1
+
+    def _metrics(self, rec, run, i, t, p):
         from ..compare.fields2d import centre_line
         from ..compare.norms import norms, put
 
