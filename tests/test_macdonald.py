@@ -9,9 +9,10 @@ b(L) = 0 (integrated here by the trapezoidal rule on 2,001 points, given to the 
 table). Started from the exact state with the discharge imposed upstream and h(L)
 downstream, the run must stay on it: measured at dx = 5 m, t = 1,000 s, rel. L1 of depth
 1.6e-3 over the channel and of velocity 1.6e-3; away from the inlet (x > 20 m) max |h -
-h_exact| = 4.6e-3 m. Within 3 dx of the inlet the depth reads up to 5.7 % high: the flow
-enters at Froude 0.986, nearly critical, where the outgoing invariant that sets the inlet's
-depth barely travels upstream."""
+h_exact| = 4.6e-3 m. Within 3 dx of the inlet the depth reads up to 5.7 % high (particles
+too, with the discharge right to 0.8 %): the flow enters at Froude 0.986, where the steady
+balance dh/dx = (S0 - Sf) / (1 - Fr^2) amplifies any imbalance of the forces 37 times (the
+source terms along the outgoing characteristic move the inlet depth by 5e-4 m only)."""
 import numpy as np
 import pandas as pd
 import pytest
