@@ -1,0 +1,115 @@
+"""The exact Riemann problem of the shallow-water equations, any two states (``riemann``):
+its cases at rest are Ritter's and Stoker's; its shocks satisfy Rankine-Hugoniot and its
+fans carry the Riemann invariants; parting streams leave a dry middle when 2 (c_L + c_R) <=
+u_R - u_L. And SPH runs of moving states judged by it converge at first order (the shocks'
+smear): colliding streams (two shocks), parting ones (two rarefactions, and with a dry
+middle), a dam break onto a stream."""
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.compare import run_metrics
+from pipeline.exact.dambreak import ritter, stoker
+from pipeline.exact.riemann_swe import riemann_profiles, riemann_star
+from pipeline.runner import run_to_files
+from pipeline.scenario import load_scene
+
+G = 9.81
+X = np.linspace(-100.0, 100.0, 4001)
+
+
+def test_at_rest_it_is_stoker_and_ritter():
+    h, u = riemann_profiles(X, 5.0, riemann_star(2.0, 0.0, 0.5, 0.0), 0.0)
+    he, ue = stoker(X, 5.0, 2.0, 0.5)
+    assert np.abs(h - he).max() < 1e-13 and np.abs(u - ue).max() < 1e-13
+    h, u = riemann_profiles(X, 5.0, riemann_star(0.0, 0.0, 2.0, 0.0), 0.0)
+    he, ue = ritter(-X, 5.0, 2.0)                       # the mirror of Ritter
+    assert np.abs(h - he).max() < 1e-13 and np.abs(u + ue).max() < 1e-13
+
+
+@pytest.mark.parametrize("hl, ul, hr, ur", [(1.0, 2.0, 1.0, -2.0), (2.0, 0.5, 0.5, 1.0),
+                                            (0.3, -1.0, 1.5, -3.0)])
+def test_shocks_keep_mass_and_momentum(hl, ul, hr, ur):
+    s = riemann_star(hl, ul, hr, ur)
+    for side, (hk, uk), sp in (("left", (hl, ul), s.left_speeds), ("right", (hr, ur), s.right_speeds)):
+        if getattr(s, side) != "shock":
+            continue
+        w = sp[0]
+        hs, us = s.h_star, s.u_star
+        assert w * (hs - hk) == pytest.approx(hs * us - hk * uk, rel=1e-10)
+        assert w * (hs * us - hk * uk) == pytest.approx(
+            hs * us * us + 0.5 * G * hs * hs - hk * uk * uk - 0.5 * G * hk * hk, rel=1e-10)
+
+
+def test_fans_carry_the_invariants_and_a_dry_middle_opens():
+    s = riemann_star(1.0, -2.0, 1.0, 2.0)
+    assert (s.left, s.right) == ("rarefaction", "rarefaction")
+    h, u = riemann_profiles(X, 4.0, s, 0.0)
+    fan = (X / 4.0 > s.left_speeds[0]) & (X / 4.0 < s.left_speeds[1])
+    inv = u[fan] + 2.0 * np.sqrt(G * h[fan])
+    assert np.abs(inv - (-2.0 + 2.0 * math.sqrt(G))).max() < 1e-12
+    d = riemann_star(0.1, -3.0, 0.1, 3.0)                 # 2 (c_L + c_R) = 3.96 < 6
+    assert d.h_star is None
+    h, _ = riemann_profiles(X, 4.0, d, 0.0)
+    mid = np.abs(X) < 4.0 * (3.0 - 2.0 * math.sqrt(G * 0.1)) - 1e-9
+    assert np.all(h[mid] == 0.0) and np.all(h[np.abs(X) > 4.0 * 4.0] > 0.0)
+
+
+SCENES = """
+title = "Riemann problems"
+description = "moving states"
+[defaults.domain]
+x = [0.0, 400.0]
+left = "wall"
+right = "wall"
+[defaults.numerics]
+dx = 1.0
+h_max_factor = 25.0
+[defaults.output]
+times = [10.0]
+grid_dx = 0.25
+[defaults.compare]
+exact = "riemann"
+
+[[case]]
+name = "colliding"
+water = [{x = [0.0, 200.0], depth = 1.0, velocity = 2.0}, {x = [200.0, 400.0], depth = 1.0, velocity = -2.0}]
+
+[[case]]
+name = "parting"
+water = [{x = [0.0, 200.0], depth = 1.0, velocity = -2.0}, {x = [200.0, 400.0], depth = 1.0, velocity = 2.0}]
+
+[[case]]
+name = "onto_stream"
+water = [{x = [0.0, 200.0], depth = 2.0, velocity = 0.5}, {x = [200.0, 400.0], depth = 0.5, velocity = 1.0}]
+tracer.C.initial = [{x = [0.0, 200.0], value = 1.0}]
+
+[[case]]
+name = "parting_dry"
+water = [{x = [0.0, 200.0], depth = 0.1, velocity = -3.0}, {x = [200.0, 400.0], depth = 0.1, velocity = 3.0}]
+"""
+
+
+@pytest.mark.parametrize("case, waves", [("colliding", ("shock", "shock")),
+                                         ("parting", ("rarefaction", "rarefaction")),
+                                         ("onto_stream", ("rarefaction", "shock")),
+                                         ("parting_dry", ("rarefaction", "rarefaction"))])
+def test_moving_states_judged_and_converging(tmp_path, case, waves):
+    """Measured L1 h at dx = 1 / 0.5 m, t = 10 s: colliding 0.0157 / 0.0083, parting 0.0090 /
+    0.0047, onto a stream 0.0122 / 0.0065, parting to a dry middle 0.035 / 0.018; star depth
+    within 7.6e-4 at 0.5 m; the onto-stream contact within 0.5 dx."""
+    path = tmp_path / "riemann.toml"
+    path.write_text(SCENES)
+    rec = {}
+    for dx in (1.0, 0.5):
+        scene = load_scene(str(path), case, [f"numerics.dx={dx}"])
+        paths = run_to_files(scene, str(tmp_path / str(dx)), progress=False)
+        (rec[dx],) = run_metrics(paths["summary"].parent, scene).values()
+    coarse, fine = rec[1.0], rec[0.5]
+    assert (fine["left_wave"], fine["right_wave"]) == waves
+    assert fine["l1_h"] < 0.6 * coarse["l1_h"] and fine["l1_h"] < 0.02
+    if case != "parting_dry":
+        assert abs(fine["h_star_rel_err"]) < 2e-3
+    if case == "onto_stream":
+        assert abs(fine["contact_err_dx"]) < 1.0
