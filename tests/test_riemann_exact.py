@@ -113,3 +113,25 @@ def test_moving_states_judged_and_converging(tmp_path, case, waves):
         assert abs(fine["h_star_rel_err"]) < 2e-3
     if case == "onto_stream":
         assert abs(fine["contact_err_dx"]) < 1.0
+
+
+def test_colliding_streams_in_a_channel(tmp_path):
+    """``riemann_2d``: the line's judge on a 2D channel's centre line. Colliding streams 1 m
+    at +-2 m/s in a 40 m x 1 m box at dx = 0.1 m, t = 2 s: two shocks, star depth 1.7188 m
+    against 1.7180 (+5e-4), L1 h 0.0074 over the reach."""
+    path = tmp_path / "riemann2d.toml"
+    path.write_text('''title = "2D Riemann"
+description = "colliding streams in a channel"
+[[case]]
+name = "colliding"
+domain = {x = [0.0, 40.0], y = [0.0, 1.0]}
+water = [{x = [0.0, 20.0], depth = 1.0, velocity = 2.0}, {x = [20.0, 40.0], depth = 1.0, velocity = -2.0}]
+numerics.dx = 0.1
+output = {times = [2.0], grid_dx = 0.05}
+compare.exact = "riemann_2d"
+''')
+    scene = load_scene(str(path), "colliding")
+    paths = run_to_files(scene, str(tmp_path / "run"), progress=False)
+    (r,) = run_metrics(paths["summary"].parent, scene).values()
+    assert (r["left_wave"], r["right_wave"]) == ("shock", "shock") and r["y_centre"] == 0.5
+    assert abs(r["h_star_rel_err"]) < 2e-3 and r["l1_h"] < 0.02

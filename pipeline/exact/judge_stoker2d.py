@@ -10,7 +10,8 @@ The judging is Stoker's own (``judge_dambreak.Stoker``: middle state, shock, con
 reach, either direction) applied to the centre line: the grid's row at ``y_centre`` and
 the particles within ``CENTRE_BAND_DX`` spacings of it (:func:`centre_line_run`). Record
 fields: those of ``stoker`` plus y_centre, t_valid, exact_valid and linf_v_centre (max |v|
-on the centre line: 0 by symmetry).
+on the centre line: 0 by symmetry). ``riemann_2d`` does the same with the line's
+``riemann`` judge (moving states).
 """
 from __future__ import annotations
 
@@ -23,10 +24,11 @@ from pydantic import Field
 from .dambreak import stoker_state
 from .judge_dambreak import Stoker, StokerParams
 from .judge_plane import CENTRE_BAND_DX, _centre, plane_y
+from .judge_riemann import Riemann, RiemannParams
 from .mirror import runs_left, swapped
 from .registry import ReportSpec, Table, register
 
-__all__ = ["Stoker2D", "centre_line_run", "stoker_2d_valid_until"]
+__all__ = ["Stoker2D", "Riemann2D", "centre_line_run", "stoker_2d_valid_until"]
 
 
 def centre_line_run(run, yc: float, half_width: float):
@@ -119,3 +121,32 @@ class Stoker2D(Stoker):
             for k in [k for k in rec if k.startswith(("l1_", "l2_", "linf_")) and
                       k != "linf_v_centre"]:
                 rec[k] = math.nan
+
+
+class Riemann2DParams(RiemannParams):
+    y_centre: Optional[float] = Field(default=None, allow_inf_nan=False)
+
+
+@register
+class Riemann2D(Riemann):
+    """Any Riemann problem across a 2D channel (moving states): the line's ``riemann``
+    judge on the centre line, as ``stoker_2d`` does for Stoker's. No validity time is
+    taken: the scene's output times must precede the walls' reflections (a moving state
+    against an end wall reflects from t = 0)."""
+
+    name = "riemann_2d"
+    title = "Riemann problem along the centre line (2D)"
+    dims = (2,)
+    Params = Riemann2DParams
+
+    def from_scene(self, scene):
+        out = super().from_scene(scene)
+        out["y_centre"] = lambda: _centre(scene, self.name)
+        return out
+
+    def metrics(self, rec, run, i, t, p):
+        line = getattr(run, "_centre_line", None)
+        if line is None:
+            line = run._centre_line = centre_line_run(run, p.y_centre, CENTRE_BAND_DX * rec["dx"])
+        super().metrics(rec, line, i, t, p)
+        rec["y_centre"] = p.y_centre
