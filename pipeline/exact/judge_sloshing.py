@@ -42,10 +42,11 @@ def _fit_error(name, why):
     return ParameterError("h0", f"{why}; give h0, a, xc (yc), amplitude (theta)", name)
 
 
-def thacker_parameters(scene, name: str = "thacker") -> dict:
-    """h0, a, xc, yc, amplitude and theta of a scene's basin and initial surface (module
-    docstring); :class:`ParameterError` where the bed is not such a basin or the water does
-    not start at rest with a plane surface."""
+def basin(scene, name: str = "thacker") -> dict:
+    """The scene's bed fitted as a parabolic basin b = h0 (r^2 / a^2 - 1) about (xc, yc),
+    and its initial water sampled: h0, a, xc, yc; X, Y (None on a line), b, depth, wet.
+    :class:`ParameterError` where the bed is not such a basin or the water does not start
+    at rest."""
     from ..scenario import bed_elevation, initial_water
 
     plane = getattr(scene, "ndim", 1) == 2
@@ -77,6 +78,18 @@ def thacker_parameters(scene, name: str = "thacker") -> dict:
         raise _fit_error(name, "the water does not start at rest")
     if wet.sum() < 3:
         raise _fit_error(name, "fewer than three wet samples")
+    return {"h0": h0, "a": a, "xc": float(xc), "yc": float(yc), "X": X, "Y": Y, "b": b,
+            "depth": depth, "wet": wet}
+
+
+def thacker_parameters(scene, name: str = "thacker") -> dict:
+    """h0, a, xc, yc, amplitude and theta of a scene's basin and initial surface (module
+    docstring); :class:`ParameterError` where the bed is not such a basin or the water does
+    not start at rest with a plane surface."""
+    f = basin(scene, name)
+    plane = f["Y"] is not None
+    h0, a, xc, yc = f["h0"], f["a"], f["xc"], f["yc"]
+    X, Y, b, depth, wet = f["X"], f["Y"], f["b"], f["depth"], f["wet"]
     eta = (depth + b)[wet]
     Xw = X[wet] - xc
     cols = [Xw, Y[wet] - yc] if plane else [Xw]
