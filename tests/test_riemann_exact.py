@@ -135,3 +135,19 @@ compare.exact = "riemann_2d"
     (r,) = run_metrics(paths["summary"].parent, scene).values()
     assert (r["left_wave"], r["right_wave"]) == ("shock", "shock") and r["y_centre"] == 0.5
     assert abs(r["h_star_rel_err"]) < 2e-3 and r["l1_h"] < 0.02
+
+
+def test_judged_only_until_the_ends_can_be_heard(tmp_path):
+    """Streams at +-2 m/s between walls 50 m either side of x0: each wall sends a fan at
+    |u| + c = 5.13 m/s from t = 0 (the water leaves it), the shocks move out at 2.79 m/s,
+    so the exact solution is the run's until 50 / (5.13 + 2.79 + 0.28) = 6.1 s at most."""
+    path = tmp_path / "riemann.toml"
+    path.write_text(SCENES.replace("[0.0, 400.0]", "[150.0, 250.0]").replace(
+        "x = [0.0, 200.0]", "x = [150.0, 200.0]").replace("x = [200.0, 400.0]", "x = [200.0, 250.0]"))
+    scene = load_scene(str(path), "colliding", ["numerics.dx=2.0", "output.times=[2.0, 20.0]"])
+    paths = run_to_files(scene, str(tmp_path / "run"), progress=False)
+    early, late = run_metrics(paths["summary"].parent, scene).values()
+    assert early["t_valid"] == pytest.approx(50.0 / (2.0 + math.sqrt(G) + 2.7857 + 0.05 * 5.5714),
+                                             rel=1e-3)
+    assert early["exact_valid"] and np.isfinite(early["l1_h"])
+    assert not late["exact_valid"] and np.isnan(late["l1_h"])

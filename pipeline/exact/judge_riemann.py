@@ -12,7 +12,9 @@ and fastest wave's positions, widened by ``reach_margin``, default 5 % of their 
 the six h/u norms over the reach, l1_h_domain_mean; h_star_exact, u_star_exact, h_star,
 h_star_rel_err, u_star (median particle values over the star state less ``middle_band``
 of its width at each end; NaN with a dry middle); contact_exact, contact_x (the particles'
-C crossing (C_L + C_R) / 2), contact_err, contact_err_dx.
+C crossing (C_L + C_R) / 2), contact_err, contact_err_dx; t_valid and exact_valid (no
+signal from the domain's ends can have reached the reach: ``riemann_valid_until``; the
+norms are NaN after it).
 """
 from __future__ import annotations
 
@@ -69,6 +71,42 @@ class RiemannParams(Parameters):
     g: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
     reach_margin: Optional[float] = Field(default=None, ge=0, allow_inf_nan=False)
     middle_band: float = Field(default=MIDDLE_BAND, ge=0, lt=0.5)
+    #: the domain's ends (the scene's); signals from them bound how long the exact holds
+    x_min: Optional[float] = _num()
+    x_max: Optional[float] = _num()
+    t_valid: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
+
+
+def _end_signal(h, u, g, end) -> float:
+    """The fastest signal (m/s, inward) an end can send into water (h, u) touching it: the
+    wave a wall reflects (the Riemann problem of the state and its mirror image: a shock
+    where the water runs into the end, a fan where it leaves), or a characteristic |u| + c,
+    whichever is faster (an open section sends no faster than either)."""
+    if h <= 0.0:
+        return 0.0
+    mirror = riemann_star(h, -u, h, u, g) if end == "left" else riemann_star(h, u, h, -u, g)
+    wall = mirror.fastest if end == "left" else -mirror.slowest
+    return max(wall, abs(u) + math.sqrt(g * h))
+
+
+def riemann_valid_until(p, sol) -> float:
+    """The last time no signal from the domain's ends can have reached the judged reach: an
+    end whose water is at rest sends nothing until the outer wave arrives; one whose water
+    moves, from t = 0, at :func:`_end_signal`."""
+    if p.t_valid is not None:
+        return p.t_valid
+    if p.x_min is None or p.x_max is None:
+        return math.inf
+    lo, hi = sol.slowest, sol.fastest
+    grow = REACH_FRACTION * (hi - lo)
+    out = []
+    for d, h, u, edge, end in ((p.x0 - p.x_min, p.h_left, p.u_left, -lo, "left"),
+                               (p.x_max - p.x0, p.h_right, p.u_right, hi, "right")):
+        if u == 0.0 or h == 0.0:
+            out.append(d / edge if edge > 0.0 else math.inf)
+        else:
+            out.append(d / (_end_signal(h, u, p.g, end) + edge + grow))
+    return float(min(out))
 
 
 @register
@@ -103,6 +141,8 @@ class Riemann(ExactSolution):
         out = {k: get(k) for k in ("x0", "h_left", "u_left", "h_right", "u_right", "C_left",
                                    "C_right")}
         out["g"] = lambda: float(scene.physics.g)
+        out["x_min"] = lambda: float(scene.domain.x[0])
+        out["x_max"] = lambda: float(scene.domain.x[1])
         return out
 
     def resolve(self, scene, given=None):
@@ -138,8 +178,14 @@ class Riemann(ExactSolution):
         rec.update(h_left=p.h_left, u_left=p.u_left, h_right=p.h_right, u_right=p.u_right,
                    x0=p.x0, left_wave=sol.left, right_wave=sol.right, reach_lo=lo,
                    reach_hi=hi, reach_margin=margin)
-        put(rec, "h", norms(hg, he, reach))
-        put(rec, "u", norms(ug, ue, reach))
+        t_valid = riemann_valid_until(p, sol)
+        valid = t <= t_valid * (1 + 1e-12)
+        rec.update(t_valid=t_valid, exact_valid=valid)
+        nh, nu = norms(hg, he, reach), norms(ug, ue, reach)
+        if not valid:                       # a signal from an end may be in the reach
+            nh, nu = dict.fromkeys(nh, math.nan), dict.fromkeys(nu, math.nan)
+        put(rec, "h", nh)
+        put(rec, "u", nu)
         rec["l1_h_domain_mean"] = float(np.mean(np.abs(np.nan_to_num(hg, nan=0.0) - he)))
         dx = rec["dx"]
         xp = run.particles["x"][:, i]
