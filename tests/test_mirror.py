@@ -12,7 +12,7 @@ from pipeline.compare import run_metrics
 from pipeline.exact import registry
 from pipeline.exact.registry import ParameterError
 from pipeline.runner import run_to_files
-from pipeline.scenario import load_scene
+from pipeline.scenario import ScenarioError, load_scene
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -263,3 +263,13 @@ def test_disk_carried_towards_minus_x(tmp_path):
     for k in ("leading_edge_exact", "leading_edge_grid", "leading_edge_particles"):
         assert m[k] == pytest.approx(1000.0 - r[k], abs=1e-6), k
     assert r["uniform"] and m["uniform"] and abs(m["le_err_grid"]) < 20.0   # within dx
+
+
+def test_a_solution_of_the_other_dimension_is_refused_on_reading(tmp_path):
+    """``exact = "stoker"`` on a 2D scene is named when the file is read, with the solutions
+    that judge a plane (not first when the run is judged)."""
+    path = tmp_path / "wet.toml"
+    path.write_text(WET_PLANE.replace('exact = "stoker_2d"', 'exact = "stoker"'))
+    with pytest.raises(ScenarioError, match=r"compare.exact = \"stoker\".*judges scenes on a "
+                       r"line \(1D\); this scene is 2D: .*stoker_2d"):
+        load_scene(str(path), "right")

@@ -65,3 +65,22 @@ class Compare(BaseModel):
         """The solution's parameters resolved against ``scene`` (None without ``exact``)."""
         sol = self.solution()
         return None if sol is None else sol.resolve(scene, self.given())
+
+
+def compare_issues(scene) -> list:
+    """What is wrong with a scene's ``[case.compare]`` against the scene itself: an exact
+    solution that does not judge the scene's dimension (a line's on a plane scene, or the
+    other way), named with the solutions that would (the scene's cross-checks)."""
+    name = scene.compare.exact
+    if name is None:
+        return []
+    from ..exact.registry import REGISTRY, get
+
+    dims = get(name).dims
+    ndim = 2 if scene.domain.y is not None else 1
+    if ndim in dims:
+        return []
+    other = sorted(k for k, v in REGISTRY.items() if ndim in v.dims)
+    what = "a line (1D)" if dims == (1,) else "the plane (2D)"
+    return [(("compare", "exact"), name, f"judges scenes on {what}; this scene is "
+             f"{ndim}D: {', '.join(other)} judge {ndim}D scenes")]

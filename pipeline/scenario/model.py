@@ -17,7 +17,7 @@ import numpy as np
 from pydantic import PrivateAttr, ValidationError, model_validator
 
 from . import overrides as _ov
-from .compare import EXACT_SOLUTIONS, Compare  # noqa: F401  (the [case.compare] table)
+from .compare import EXACT_SOLUTIONS, Compare, compare_issues  # noqa: F401  ([case.compare])
 from .errors import SceneIssues
 from .messages import error_lines, raise_lines
 from .resources import memory_issue
@@ -176,7 +176,7 @@ class Scene(_Model):
         for side in ("left", "right"):
             issues.extend(self._boundary_issues(side))
         issues.extend(wall_issues(self.walls, self.domain) + spill_issues(self)
-                      + terrain_issues(self))
+                      + terrain_issues(self) + compare_issues(self))
         if issues:
             raise SceneIssues(issues)
         return self
