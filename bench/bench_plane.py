@@ -12,7 +12,10 @@ script, alternating with the commit before): 0.3.1 with the default corrected be
 point bed term (--set numerics.well_balanced=point) 6.6e5 (1 thread); 5b (1D) 6.4e6-6.5e6 /
 7.0e6-7.1e6 (c2191ac 5.8e6-6.9e6 / 7.2e6-8.6e6). 0.3.2 (2026-12-24, two runs): case 6
 4.75e5 / 5.23e5 (1 thread), 8.62e5 / 9.93e5 (2 threads: 1.81 / 1.90x); 5b 5.6e6 / 6.5e6
-and 9.0e6 / 8.2e6.
+and 9.0e6 / 8.2e6. The same solver on 2026-12-25 with the machine otherwise idle (load
+below 1), three runs: case 6 8.31e5 / 8.28e5 / 7.90e5 (1 thread), 1.17e6 / 1.22e6 / 1.44e6
+(2 threads: 1.41 / 1.47 / 1.82x); 5b 9.99e6 / 6.96e6 / 8.79e6 (1 thread), 1.45e7 / 1.24e7 /
+1.42e7 (2 threads). The 2-thread ratio moves with whatever else holds the second core.
 """
 import argparse
 import json
