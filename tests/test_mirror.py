@@ -273,3 +273,29 @@ def test_a_solution_of_the_other_dimension_is_refused_on_reading(tmp_path):
     with pytest.raises(ScenarioError, match=r"compare.exact = \"stoker\".*judges scenes on a "
                        r"line \(1D\); this scene is 2D: .*stoker_2d"):
         load_scene(str(path), "right")
+
+
+def test_unit_step_from_either_end_and_anywhere(tmp_path):
+    """Paper case 2 (Du = 2) as shipped, mirrored (inflow at the right, u < 0) and shifted
+    to [5, 25] km: the same errors (the half line starts at the inflow end ``x_in``, not at
+    x = 0, and runs downstream either way)."""
+    base = (ROOT / "scenarios" / "case2_unit_step.toml").read_text()
+    m = base.replace('left = "inflow"\nright = "outflow"', 'left = "outflow"\nright = "inflow"')
+    m = m.replace("[defaults.boundary.left]", "[defaults.boundary.TMP]").replace(
+        "[defaults.boundary.right]", "[defaults.boundary.left]").replace(
+        "[defaults.boundary.TMP]", "[defaults.boundary.right]")
+    m = m.replace("velocity = 0.5", "velocity = -0.5").replace("x = [0.0, 1000.0]",
+                                                               "x = [19000.0, 20000.0]")
+    s = base.replace("x = [0.0, 20000.0]", "x = [5000.0, 25000.0]").replace(
+        "x = [0.0, 1000.0]", "x = [5000.0, 6000.0]")
+    rec = {}
+    for name, text in (("base", base), ("mirror", m), ("shifted", s)):
+        path = tmp_path / f"{name}.toml"
+        path.write_text(text)
+        scene = load_scene(str(path), "du2")
+        paths = run_to_files(scene, str(tmp_path / name), progress=False)
+        (rec[name],) = run_metrics(paths["summary"].parent, scene).values()
+    for k in ("l1_c", "l1_c_particles", "linf_c"):
+        assert rec["mirror"][k] == pytest.approx(rec["base"][k], rel=1e-6), k
+        assert rec["shifted"][k] == pytest.approx(rec["base"][k], rel=1e-6), k
+    assert rec["base"]["l1_c"] < 0.01                # 0.0050 (dx = 200 m, Du = 2)

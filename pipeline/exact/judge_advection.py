@@ -37,6 +37,8 @@ class UniformFlowParams(Parameters):
 
 class UnitStepParams(UniformFlowParams):
     c_boundary: Optional[float] = Field(default=None, allow_inf_nan=False)
+    #: the inflow end (the domain's upstream end: x_min where u > 0, x_max where u < 0)
+    x_in: Optional[float] = Field(default=None, allow_inf_nan=False)
 
 
 def _summary(r, f):
@@ -140,8 +142,9 @@ class TopHat(_UniformFlow):
 
 @register
 class UnitStep(_UniformFlow):
-    """Constant concentration entering a half line at ``x = 0`` plus the initial slug
-    (Ogata-Banks and its image solution)."""
+    """Constant concentration entering a half line at its inflow end ``x_in`` plus the
+    initial slug (Ogata-Banks and its image solution). The flow may run either way: the
+    half line is x >= x_in for u > 0 and x <= x_in for u < 0 (distances from the end)."""
 
     name = "unit_step"
     title = "Ogata-Banks unit step + slug"
@@ -151,16 +154,26 @@ class UnitStep(_UniformFlow):
     def from_scene(self, scene):
         out = super().from_scene(scene)
 
+        def side():
+            return "right" if scene.domain.right == "inflow" and scene.domain.left != "inflow" \
+                else "left"
+
         def c_boundary():
-            left = scene.boundary.left
-            v = None if left is None else left.tracer.get(out["tracer"]())
+            bnd = getattr(scene.boundary, side())
+            v = None if bnd is None else bnd.tracer.get(out["tracer"]())
             if not isinstance(v, (int, float)) or isinstance(v, bool):
-                raise ParameterError("c_boundary", "the left boundary's tracer is not one "
-                                     "constant number; give c_boundary", self.name)
+                raise ParameterError("c_boundary", f"the {side()} (inflow) boundary's tracer is "
+                                     "not one constant number; give c_boundary", self.name)
             return float(v)
         out["c_boundary"] = c_boundary
+        out["x_in"] = lambda: float(scene.domain.x[1] if side() == "right" else scene.domain.x[0])
         return out
 
     def concentration(self, p, x, t):
-        return unit_step(x, t, p.u, p.Du, c_boundary=p.c_boundary, slug=(p.x_lo, p.x_hi),
-                         c_slug=p.c0)
+        x0 = p.x_in if p.x_in is not None else 0.0
+        x = np.asarray(x, float)
+        if p.u >= 0.0:
+            return unit_step(x - x0, t, p.u, p.Du, c_boundary=p.c_boundary,
+                             slug=(p.x_lo - x0, p.x_hi - x0), c_slug=p.c0)
+        return unit_step(x0 - x, t, -p.u, p.Du, c_boundary=p.c_boundary,
+                         slug=(x0 - p.x_hi, x0 - p.x_lo), c_slug=p.c0)
