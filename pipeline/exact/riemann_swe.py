@@ -138,12 +138,8 @@ def riemann_profiles(x, t, sol: RiemannSolution, x0=0.0):
             c = (-s.u_right + 2.0 * cr + xi[k]) / 3.0
             h[k], u[k] = c * c / g, (s.u_right - 2.0 * cr + 2.0 * xi[k]) / 3.0
     if s.h_star is None:                    # dry between the waves (or beyond a dry front)
-        a = s.left_speeds[1] if s.left != "dry front" else -np.inf
-        b = s.right_speeds[0] if s.right != "dry front" else np.inf
-        if s.left == "dry front":
-            b = s.right_speeds[0]
-        if s.right == "dry front":
-            a = s.left_speeds[1]
+        a = -np.inf if s.left == "dry front" else s.left_speeds[1]
+        b = np.inf if s.right == "dry front" else s.right_speeds[0]
         k = (xi >= a) & (xi <= b)
         h[k], u[k] = 0.0, 0.0
     return h, u
