@@ -49,37 +49,36 @@ def _positive():
     return Field(default=None, gt=0, allow_inf_nan=False)
 
 
-def _initial(scene, x):
-    from ..scenario import initial_tracer, initial_water
-
-    depth, _vel, _wet = initial_water(scene, x)
-    conc = {name: initial_tracer(scene, name, x) for name in scene.tracer_names}
-    return depth, conc
-
-
 def dambreak_parameters(scene) -> dict:
     """Riemann data of a 1D dam-break scene read from its initial state.
 
     The dam is the water-region end point in the domain's interior where the initial
-    depth jumps the most. Returns ``x0``, ``h_left``, ``h_right`` and per tracer
-    ``C_left``/``C_right`` (dict name -> value), evaluated just either side of ``x0``.
+    state jumps the most (depth relative to the deepest, velocity relative to the fastest
+    wave; at rest: the largest depth jump). Returns ``x0``, ``h_left``, ``h_right``,
+    ``u_left``, ``u_right`` and per tracer ``C_left``/``C_right`` (dict name -> value),
+    evaluated just either side of ``x0``.
     """
+    from ..scenario import initial_tracer, initial_water
+
     a, b = (float(v) for v in scene.domain.x)
     eps = 1e-7 * max(b - a, 1.0)
     ends = sorted({float(e) for w in scene.water for e in w.x if a + eps < float(e) < b - eps})
     if not ends:
         raise ValueError(f"case {scene.name!r}: no dam (no water region ends inside the domain)")
     xs = np.array(ends)
-    left, cl = _initial(scene, xs - eps)
-    right, cr = _initial(scene, xs + eps)
-    i = int(np.argmax(np.abs(left - right)))
-    return {
-        "x0": float(xs[i]),
-        "h_left": float(left[i]),
-        "h_right": float(right[i]),
-        "C_left": {k: float(v[i]) for k, v in cl.items()},
-        "C_right": {k: float(v[i]) for k, v in cr.items()},
-    }
+    (hl, ul, _), (hr, ur, _) = initial_water(scene, xs - eps), initial_water(scene, xs + eps)
+    hmax = max(float(np.max(hl)), float(np.max(hr)), 1e-300)
+    wave = max(math.sqrt(float(scene.physics.g) * hmax), float(np.max(np.abs(ul))),
+               float(np.max(np.abs(ur))))
+    i = int(np.argmax(np.abs(hl - hr) / hmax + np.abs(ul - ur) / wave))
+    x0 = float(xs[i])
+    side = {k: (float(initial_tracer(scene, k, np.array([x0 - eps]))[0]),
+                float(initial_tracer(scene, k, np.array([x0 + eps]))[0]))
+            for k in scene.tracer_names}
+    return {"x0": x0, "h_left": float(hl[i]), "h_right": float(hr[i]),
+            "u_left": float(ul[i]), "u_right": float(ur[i]),
+            "C_left": {k: v[0] for k, v in side.items()},
+            "C_right": {k: v[1] for k, v in side.items()}}
 
 
 class _DamBreak(EitherDirection, ExactSolution):

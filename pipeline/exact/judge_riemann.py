@@ -24,6 +24,7 @@ from typing import Optional
 import numpy as np
 from pydantic import Field
 
+from .judge_dambreak import dambreak_parameters
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 from .riemann_swe import riemann_profiles, riemann_star, riemann_tracer
 
@@ -34,26 +35,13 @@ MIDDLE_BAND = 0.06
 
 
 def riemann_parameters(scene, name: str = "riemann") -> dict:
-    """x0 and the two states of a 1D scene (module docstring)."""
-    from ..scenario import initial_tracer, initial_water
-
-    a, b = (float(v) for v in scene.domain.x)
-    eps = 1e-7 * max(b - a, 1.0)
-    ends = sorted({float(e) for w in scene.water for e in w.x if a + eps < float(e) < b - eps})
-    if not ends:
-        raise ParameterError("x0", "no water region ends inside the domain; give x0, h_left, "
-                             "u_left, h_right, u_right", name)
-    xs = np.array(ends)
-    (hl, ul, _), (hr, ur, _) = initial_water(scene, xs - eps), initial_water(scene, xs + eps)
-    g = float(scene.physics.g)
-    hmax = max(float(np.max(hl)), float(np.max(hr)), 1e-300)
-    wave = max(math.sqrt(g * hmax), float(np.max(np.abs(ul))), float(np.max(np.abs(ur))))
-    i = int(np.argmax(np.abs(hl - hr) / hmax + np.abs(ul - ur) / wave))
-    x0 = float(xs[i])
-    cl = {k: float(initial_tracer(scene, k, np.array([x0 - eps]))[0]) for k in scene.tracer_names}
-    cr = {k: float(initial_tracer(scene, k, np.array([x0 + eps]))[0]) for k in scene.tracer_names}
-    return {"x0": x0, "h_left": float(hl[i]), "u_left": float(ul[i]), "h_right": float(hr[i]),
-            "u_right": float(ur[i]), "C_left": cl, "C_right": cr}
+    """x0 and the two states of a 1D scene (``judge_dambreak.dambreak_parameters``: the
+    largest jump of depth or velocity)."""
+    try:
+        return dambreak_parameters(scene)
+    except ValueError as exc:
+        raise ParameterError("x0", f"{exc}; give x0, h_left, u_left, h_right, u_right",
+                             name) from None
 
 
 def _num():

@@ -23,7 +23,7 @@ from pydantic import Field
 
 from .dambreak import stoker_state
 from .judge_dambreak import Stoker, StokerParams
-from .judge_plane import CENTRE_BAND_DX, _centre, plane_y
+from .judge_plane import CENTRE_BAND_DX, _centre
 from .judge_riemann import Riemann, RiemannParams
 from .mirror import runs_left, swapped
 from .registry import ReportSpec, Table, register
@@ -69,8 +69,19 @@ def stoker_2d_valid_until(p) -> float:
                      abs(ahead - p.x0) / st["shock_speed"]))
 
 
+class _OnCentreLine:
+    """A line judge applied to a plane run's centre line (:func:`centre_line_run`, made once
+    per run and kept on it)."""
+
+    def _line(self, run, p, dx):
+        line = getattr(run, "_centre_line", None)
+        if line is None:
+            line = run._centre_line = centre_line_run(run, p.y_centre, CENTRE_BAND_DX * dx)
+        return line
+
+
 @register
-class Stoker2D(Stoker):
+class Stoker2D(_OnCentreLine, Stoker):
     """Wet-bed dam break across a 2D channel: Stoker along the centre line."""
 
     name = "stoker_2d"
@@ -97,22 +108,13 @@ class Stoker2D(Stoker):
     def detect(self, scene):
         return False            # named in [case.compare]: a 2D scene is judged as it says
 
-    def resolve(self, scene, given=None):
-        p = super().resolve(scene, given)
-        if scene is not None and getattr(scene, "ndim", 1) == 2:
-            plane_y(scene, "y_centre", self.name)       # a plane scene: its y range
-        return p
-
     def metrics(self, rec, run, i, t, p):
         from ..compare.fields2d import centre_line
 
         yc = p.y_centre
         t_valid = stoker_2d_valid_until(p)
         valid = t <= t_valid * (1 + 1e-12)
-        line = getattr(run, "_centre_line", None)
-        if line is None:
-            line = run._centre_line = centre_line_run(run, yc, CENTRE_BAND_DX * rec["dx"])
-        super().metrics(rec, line, i, t, p)
+        super().metrics(rec, self._line(run, p, rec["dx"]), i, t, p)
         rec.update(y_centre=yc, t_valid=t_valid, exact_valid=valid)
         vg = run.grid.get("v")
         rec["linf_v_centre"] = float(np.nanmax(np.abs(centre_line(vg[i], run.grid["y"], yc)))) \
@@ -128,11 +130,10 @@ class Riemann2DParams(RiemannParams):
 
 
 @register
-class Riemann2D(Riemann):
+class Riemann2D(_OnCentreLine, Riemann):
     """Any Riemann problem across a 2D channel (moving states): the line's ``riemann``
-    judge on the centre line, as ``stoker_2d`` does for Stoker's. No validity time is
-    taken: the scene's output times must precede the walls' reflections (a moving state
-    against an end wall reflects from t = 0)."""
+    judge on the centre line, as ``stoker_2d`` does for Stoker's, with its validity time
+    (``judge_riemann.riemann_valid_until``: the domain's ends)."""
 
     name = "riemann_2d"
     title = "Riemann problem along the centre line (2D)"
@@ -145,8 +146,5 @@ class Riemann2D(Riemann):
         return out
 
     def metrics(self, rec, run, i, t, p):
-        line = getattr(run, "_centre_line", None)
-        if line is None:
-            line = run._centre_line = centre_line_run(run, p.y_centre, CENTRE_BAND_DX * rec["dx"])
-        super().metrics(rec, line, i, t, p)
+        super().metrics(rec, self._line(run, p, rec["dx"]), i, t, p)
         rec["y_centre"] = p.y_centre
