@@ -31,7 +31,7 @@ from .judge_normal import (NORMAL_FLOW_TABLE, NormalFlowParams, normal_flow_from
                            normal_flow_metrics, normal_flow_summary, normal_velocity)
 from .judge_plane import constant, plane_y
 from .mirror import mirrored_run, unmirror_positions
-from .registry import ExactSolution, ParameterError, ReportSpec, Table, register
+from .registry import ExactSolution, ParameterError, ReportSpec, Table, register, shared_getters
 
 __all__ = ["Disk", "disk_parameters", "DEFAULT_THRESHOLD"]
 
@@ -148,19 +148,10 @@ class Disk(ExactSolution):
 
     def from_scene(self, scene):
         out = normal_flow_from_scene(scene, self.name)
-        cache = {}
-
         def tracer():
             if not scene.tracer_names:
                 raise ParameterError("tracer", "the scene has no tracer", self.name)
             return scene.tracer_names[0]
-
-        def disk(k):
-            def get():
-                if "d" not in cache:
-                    cache["d"] = disk_parameters(scene, tracer(), self.name)
-                return cache["d"][k]
-            return get
 
         def u():
             side = "right" if scene.domain.right == "inflow" else "left"
@@ -173,7 +164,8 @@ class Disk(ExactSolution):
                                      self.name)
             return v
 
-        out.update({k: disk(k) for k in ("x0", "y0", "radius", "c0")})
+        out.update(shared_getters(lambda: disk_parameters(scene, tracer(), self.name),
+                                  ("x0", "y0", "radius", "c0")))
         out.update(tracer=tracer, u=u, Du=lambda: float(scene.tracer[tracer()].Du),
                    y_min=lambda: plane_y(scene, "y_min", self.name)[0],
                    y_max=lambda: plane_y(scene, "y_max", self.name)[1])

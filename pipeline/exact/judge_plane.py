@@ -37,6 +37,7 @@ from .dambreak import ritter, ritter_front
 from .mirror import mirrored_run, unmirror_positions
 from .judge_dambreak import FRONT_THRESHOLD, put_tracer_norms
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
+from .registry import shared_getters
 
 __all__ = ["Ritter2D", "plane_y", "constant", "column_parameters", "ritter_2d_valid_until"]
 #: half width of the band of particles taken as "on the centre line", in dx
@@ -168,21 +169,12 @@ class Ritter2D(ExactSolution):
         overlay_all=False)
 
     def from_scene(self, scene):
-        cache = {}
-
-        def col(k):
-            def get():
-                if "c" not in cache:
-                    cache["c"] = column_parameters(scene, self.name)
-                return cache["c"][k]
-            return get
-
+        col = shared_getters(lambda: column_parameters(scene, self.name),
+                             ("x0", "h_left", "x_wall", "column_y", "C_left", "direction",
+                              "x_end"))
         y = lambda i: (lambda: plane_y(scene, "y_min" if i == 0 else "y_max", self.name)[i])  # noqa: E731
-        return {"x0": col("x0"), "h_left": col("h_left"), "x_wall": col("x_wall"),
-                "column_y": col("column_y"), "C_left": col("C_left"),
-                "direction": col("direction"), "x_end": col("x_end"),
-                "g": lambda: float(scene.physics.g),
-                "y_min": y(0), "y_max": y(1), "y_centre": lambda: _centre(scene, self.name)}
+        return col | {"g": lambda: float(scene.physics.g), "y_min": y(0), "y_max": y(1),
+                      "y_centre": lambda: _centre(scene, self.name)}
 
     def detect(self, scene):
         if getattr(scene, "ndim", 1) != 2 or any(r.velocity != 0.0 for r in scene.water):

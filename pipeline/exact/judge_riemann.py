@@ -26,6 +26,7 @@ from pydantic import Field
 
 from .judge_dambreak import dambreak_parameters
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
+from .registry import shared_getters
 from .riemann_swe import riemann_profiles, riemann_star, riemann_tracer
 
 __all__ = ["Riemann", "riemann_parameters"]
@@ -117,17 +118,8 @@ class Riemann(ExactSolution):
         peers="sweep")
 
     def from_scene(self, scene):
-        cache = {}
-
-        def get(k):
-            def f():
-                if "p" not in cache:
-                    cache["p"] = riemann_parameters(scene, self.name)
-                return cache["p"][k]
-            return f
-
-        out = {k: get(k) for k in ("x0", "h_left", "u_left", "h_right", "u_right", "C_left",
-                                   "C_right")}
+        out = shared_getters(lambda: riemann_parameters(scene, self.name),
+                             ("x0", "h_left", "u_left", "h_right", "u_right", "C_left", "C_right"))
         out["g"] = lambda: float(scene.physics.g)
         out["x_min"] = lambda: float(scene.domain.x[0])
         out["x_max"] = lambda: float(scene.domain.x[1])

@@ -27,6 +27,7 @@ import numpy as np
 from pydantic import Field
 
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
+from .registry import shared_getters
 from .sloshing import (thacker_omega, thacker_planar, thacker_planar_2d, thacker_shoreline_2d,
                        thacker_shorelines)
 
@@ -139,16 +140,8 @@ class Thacker(ExactSolution):
             f"{f(r.get('volume_drift'))}"))
 
     def from_scene(self, scene):
-        cache = {}
-
-        def get(k):
-            def f():
-                if "p" not in cache:
-                    cache["p"] = thacker_parameters(scene, self.name)
-                return cache["p"][k]
-            return f
-
-        out = {k: get(k) for k in ("h0", "a", "xc", "yc", "amplitude", "theta")}
+        out = shared_getters(lambda: thacker_parameters(scene, self.name),
+                             ("h0", "a", "xc", "yc", "amplitude", "theta"))
         out["g"] = lambda: float(scene.physics.g)
         return out
 

@@ -28,6 +28,7 @@ from pydantic import Field
 
 from .judge_sloshing import FIT_TOL, basin
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
+from .registry import shared_getters
 
 __all__ = ["ThackerCurved", "thacker_curved", "thacker_curved_parameters"]
 
@@ -105,16 +106,8 @@ class ThackerCurved(ExactSolution):
                               f"shoreline error {f(r.get('shore_err'))} m"))
 
     def from_scene(self, scene):
-        cache = {}
-
-        def get(k):
-            def f():
-                if "p" not in cache:
-                    cache["p"] = thacker_curved_parameters(scene, self.name)
-                return cache["p"][k]
-            return f
-
-        out = {k: get(k) for k in ("h0", "a", "A", "xc", "yc")}
+        out = shared_getters(lambda: thacker_curved_parameters(scene, self.name),
+                             ("h0", "a", "A", "xc", "yc"))
         out["g"] = lambda: float(scene.physics.g)
         return out
 

@@ -24,7 +24,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, PrivateAttr, ValidationError
 
 __all__ = ["ExactSolution", "Parameters", "ParameterError", "ReportSpec", "Table",
-           "register", "get", "names", "infer", "REGISTRY"]
+           "register", "get", "names", "infer", "REGISTRY", "shared_getters"]
 
 
 class ParameterError(ValueError):
@@ -182,7 +182,7 @@ def _load() -> None:
     from . import judge_advection, judge_dambreak, judge_steady, judge_sloshing  # noqa: F401
     from . import judge_plane, judge_normal, judge_disk, judge_invariants  # noqa: F401
     from . import judge_stoker2d, judge_reference, judge_riemann  # noqa: F401
-    from . import judge_thacker_curved  # noqa: F401
+    from . import judge_thacker_curved, judge_oblique  # noqa: F401
     from . import judge_spill  # noqa: F401
 
 
@@ -218,6 +218,22 @@ def infer(scene) -> Optional[str]:
         except ValueError:
             continue
     return None
+
+
+def shared_getters(compute: Callable[[], Mapping[str, Any]], keys) -> dict[str, Callable[[], Any]]:
+    """``{key: getter}`` for :meth:`ExactSolution.from_scene` where several parameters come
+    from one reading of the scene: ``compute()`` (a mapping) runs once, at the first getter
+    called, and only if one is (a parameter given in ``[case.compare]`` never calls it)."""
+    cache = {}
+
+    def getter(k):
+        def get():
+            if "p" not in cache:
+                cache["p"] = compute()
+            return cache["p"][k]
+        return get
+
+    return {k: getter(k) for k in keys}
 
 
 def sample_uniform(values: np.ndarray, key: str, solution: str, what: str) -> float:

@@ -65,7 +65,7 @@ def map_figures(run_dir, base, title: str = "", variables=None) -> list[pathlib.
 
 
 def _line_y(params, run) -> float:
-    for key in ("y0", "y_centre"):
+    for key in ("y0", "y_centre", "y_line"):
         v = getattr(params, key, None) if params is not None else None
         if v is not None:
             return float(v)
