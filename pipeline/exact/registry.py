@@ -182,7 +182,7 @@ def _load() -> None:
     from . import judge_advection, judge_dambreak, judge_steady, judge_sloshing  # noqa: F401
     from . import judge_plane, judge_normal, judge_disk, judge_invariants  # noqa: F401
     from . import judge_stoker2d, judge_reference, judge_riemann  # noqa: F401
-    from . import judge_thacker_curved, judge_oblique  # noqa: F401
+    from . import judge_thacker_curved, judge_oblique, judge_profile  # noqa: F401
     from . import judge_spill  # noqa: F401
 
 
