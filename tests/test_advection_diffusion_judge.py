@@ -82,6 +82,40 @@ def test_top_hat_within_the_node_spacing():
     assert l1 <= 2 * (s / 2) / 200.0 * (1.0 + 1e-9)
 
 
+def test_walls_by_images_against_the_closed_pool_series(tmp_path):
+    """A step in a closed 50 m pool (the extremes matrix's cosine series): the mirrored
+    profile is exact up to the step's smear (s / 2 of mass at the one jump)."""
+    from pipeline.exact.pool import closed_pool_step
+
+    text = '''title = "pool"
+description = "a closed pool"
+[[case]]
+name = "step"
+domain.x = [0.0, 50.0]
+water = [{x = [0.0, 50.0], depth = 1.0}]
+tracer.C = {Du = 0.5, initial = [{x = [0.0, 25.0], value = 1.0}]}
+numerics.dx = 0.5
+output.times = [100.0]
+compare.exact = "advection_diffusion"
+'''
+    path = tmp_path / "pool.toml"
+    path.write_text(text)
+    scene = load_scene(str(path), "step")
+    sol = get("advection_diffusion")
+    p = sol.resolve(scene)
+    x = np.linspace(0.0, 50.0, 501)
+    for t in (10.0, 100.0, 2000.0):        # sigma 3.2, 10, 45 m: up to several images
+        got = sol.concentration(p, scene, t, x)
+        want = closed_pool_step(x, t, 0.5, 50.0)
+        s = 0.5 / 16
+        assert np.abs(got - want).mean() <= s / 2 / 50.0 * 1.5, t
+        nodes, c0 = sol._nodes(p, scene)
+        assert sol._valid(p, scene, nodes, c0, t)
+    moving = load_scene(str(path), "step", ["water=[{x = [0.0, 50.0], depth = 1.0, velocity = 0.1}]"])
+    with pytest.raises(ParameterError, match="walls at both ends"):
+        sol.resolve(moving)
+
+
 def test_validity_and_refusals(tmp_path):
     sol = get("advection_diffusion")
     p = sol.resolve(load_scene(SCENE, "du1"))
@@ -127,6 +161,37 @@ def test_spread_pulse_converges_at_second_order(line_runs):
         assert order >= 1.8, (t, a["l1_c_particles"], b["l1_c_particles"])
         assert abs(b["balance_residual"]) <= 1e-12
         assert b["h_uniformity"] <= 1e-10 and b["u_uniformity"] <= 1e-10
+
+
+POOL = '''title = "pool"
+description = "a Gaussian pulse reflected by the walls of a closed pool"
+[[case]]
+name = "pulse"
+domain.x = [0.0, 50.0]
+water = [{x = [0.0, 50.0], depth = 1.0}]
+tracer.C = {Du = 0.5, initial = [{x = [0.0, 50.0], value = "exp(-(x - 10.0)**2 / (2 * 3.0**2))"}]}
+numerics.dx = 0.5
+output.times = [20.0, 100.0, 400.0]
+compare.exact = "advection_diffusion"
+'''
+
+
+def test_pulse_in_a_closed_pool_converges_at_second_order(tmp_path):
+    """A 3 m pulse 10 m from a wall, Du = 0.5: 10 m wide by 100 s, 20 m by 400 s (its
+    images across both walls count); L1 at the particles at dx = 0.5 / 0.25 m measured
+    7.4e-4 / 8.2e-5, 1.7e-4 / 1.9e-5, 4.0e-5 / 4.8e-6."""
+    path = tmp_path / "pool.toml"
+    path.write_text(POOL)
+    recs = {}
+    for dx in (0.5, 0.25):
+        scene = load_scene(str(path), "pulse", [f"numerics.dx={dx}"])
+        paths = run_to_files(scene, str(tmp_path), progress=False)
+        recs[dx] = run_metrics(paths["summary"].parent, scene)
+    for t in (20.0, 100.0, 400.0):
+        a, b = recs[0.5][t], recs[0.25][t]
+        assert a["valid"] and b["valid"]
+        order = math.log(a["l1_c_particles"] / b["l1_c_particles"]) / math.log(2.0)
+        assert order >= 1.8, (t, a["l1_c_particles"], b["l1_c_particles"])
 
 
 def _plane(tmp_path, dx):

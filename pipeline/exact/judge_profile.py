@@ -22,7 +22,12 @@ the top hat's jumps are smeared over s (``tophat`` judges it in closed form). Wi
 the reference is the scene's profile itself at x - u t (exact; the background where that
 lies outside the box).
 
-Judged while the tracer keeps away from the domain's ends: from t = 0 to the output time
+Walls by images: along an axis whose two ends are walls (a closed pool's ends; the plane's
+south and north sides, always walls) the profile is extended by its mirror images about
+each wall (the even extension: no flux through a wall), as many as the smoothing reaches,
+and the stream along that axis must be 0. No walls inside the box ([[case.walls]]).
+
+Along an open axis, judged while the tracer keeps away from the domain's ends: from t = 0 to the output time
 the exact deviation from the background ``margin`` (default 2 dx) inside each end of the box
 stays below 1e-6 of the initial largest deviation (in the plane bounded by the profile's
 largest deviation across the other axis); later norms are NaN (``valid`` False). An inflow must bring the background. Parameters default to the scene: the uniform
@@ -85,11 +90,12 @@ def _weights(targets, nodes, s, sigma, chunk=2000):
     return out
 
 
-def advected_profile(nodes, c0, bg, shift, sigma, x, y=None):
+def advected_profile(nodes, c0, bg, shift, sigma, x, y=None, grid=None):
     """C at (x[, y]) from the profile ``c0`` on ``nodes`` (a line: one array; the plane: a
     pair (xn, yn) with c0[yn, xn]), carried by ``shift`` (a number or (sx, sy)) and spread
     by ``sigma``; the background ``bg`` beyond the nodes. In the plane the field is made
-    exactly on the nodes (separable weights) and interpolated bilinearly to (x, y)."""
+    exactly on the axes ``grid`` (default: the nodes; separable weights) and interpolated
+    bilinearly to (x, y)."""
     x = np.asarray(x, float)
     if y is None:
         s = float(nodes[1] - nodes[0])
@@ -98,12 +104,25 @@ def advected_profile(nodes, c0, bg, shift, sigma, x, y=None):
     from scipy.interpolate import RegularGridInterpolator
 
     xn, yn = (np.asarray(v, float) for v in nodes)
-    wx = _weights(xn - shift[0], xn, float(xn[1] - xn[0]), sigma)
-    wy = _weights(yn - shift[1], yn, float(yn[1] - yn[0]), sigma)
+    xg, yg = (xn, yn) if grid is None else (np.asarray(v, float) for v in grid)
+    wx = _weights(xg - shift[0], xn, float(xn[1] - xn[0]), sigma)
+    wy = _weights(yg - shift[1], yn, float(yn[1] - yn[0]), sigma)
     field = wy @ (np.asarray(c0, float) - bg) @ wx.T
     y = np.broadcast_to(np.asarray(y, float), x.shape)
-    f = RegularGridInterpolator((yn, xn), field, bounds_error=False, fill_value=0.0)
+    f = RegularGridInterpolator((yg, xg), field, bounds_error=False, fill_value=0.0)
     return bg + f(np.column_stack([y.ravel(), x.ravel()])).reshape(x.shape)
+
+
+def mirrored(nodes, c, images: int, axis: int = -1):
+    """The profile ``c`` on ``nodes`` (evenly spaced, both ends walls) extended by
+    ``images`` mirror images beyond each end along ``axis``: the even extension about each
+    wall, whose smoothing keeps dC/dn = 0 there (no flux through a wall)."""
+    nodes = np.asarray(nodes, float)
+    n = nodes.size - 1
+    j = np.arange(-images * n, (images + 1) * n + 1)
+    k = np.mod(j, 2 * n)
+    k = np.where(k > n, 2 * n - k, k)
+    return nodes[0] + j * (nodes[1] - nodes[0]), np.take(np.asarray(c, float), k, axis=axis)
 
 
 class AdvectionParams(Parameters):
@@ -171,8 +190,22 @@ class AdvectionDiffusion(ExactSolution):
             out["v"] = water("v")
         return out
 
+    def closed(self, scene) -> tuple:
+        """Per axis (x[, y]): both ends walls (the profile mirrored there)."""
+        ends = (scene.domain.left, scene.domain.right)
+        return (ends == ("wall", "wall"),) + ((True,) if scene.ndim == 2 else ())
+
     def resolve(self, scene, given=None):
         p = super().resolve(scene, given)
+        if getattr(scene, "walls", ()):
+            raise ParameterError("tracer", "the scene has walls inside its box ([[case.walls]]); "
+                                 "the exact solution knows only the box's own sides", self.name)
+        for k, shut in zip(("u", "v"), self.closed(scene)):
+            vel = getattr(p, k) or 0.0
+            if shut and abs(vel) > 1e-12:
+                raise ParameterError(k, f"walls at both ends of the {'xy'['uv'.index(k)]} axis "
+                                     f"but the stream along it is {vel:g} m/s (uniform flow "
+                                     "needs it 0 there)", self.name)
         for side in ("left", "right"):
             if getattr(scene.domain, side) != "inflow":
                 continue
@@ -223,7 +256,9 @@ class AdvectionDiffusion(ExactSolution):
         axes = [(np.asarray(nodes), dev, p.u, scene.domain.x)] if scene.ndim == 1 else [
             (nodes[0], dev.max(axis=0), p.u, scene.domain.x),
             (nodes[1], dev.max(axis=1), p.v, scene.domain.y)]
-        for n, prof, vel, (lo, hi) in axes:
+        for (n, prof, vel, (lo, hi)), shut in zip(axes, self.closed(scene)):
+            if shut:
+                continue                # mirrored: valid at all times
             ends = np.array([float(lo) + p.margin, float(hi) - p.margin])
             for tau in np.linspace(0.0, t, 101):
                 c = advected_profile(n, prof, 0.0, vel * tau, math.sqrt(2.0 * p.Du * tau), ends)
@@ -244,8 +279,24 @@ class AdvectionDiffusion(ExactSolution):
                 inside &= (ys >= float(scene.domain.y[0])) & (ys <= float(scene.domain.y[1]))
             return np.where(inside, initial_tracer(scene, p.tracer, xs, ys), p.background)
         nodes, c0 = self._nodes(p, scene)
-        shift = p.u * t if y is None else (p.u * t, p.v * t)
-        return advected_profile(nodes, c0, p.background, shift, sigma, x, y)
+        shut = self.closed(scene)
+        if y is None:
+            if shut[0]:
+                nodes, c0 = mirrored(nodes, c0, self._images(nodes, sigma))
+            return advected_profile(nodes, c0, p.background, p.u * t, sigma, x)
+        grid = nodes
+        (xn, yn) = nodes
+        if shut[0]:
+            xn, c0 = mirrored(xn, c0, self._images(xn, sigma), axis=1)
+        if shut[1]:
+            yn, c0 = mirrored(yn, c0, self._images(yn, sigma), axis=0)
+        return advected_profile((xn, yn), c0, p.background, (p.u * t, p.v * t), sigma, x, y,
+                                grid=grid)
+
+    @staticmethod
+    def _images(nodes, sigma) -> int:
+        """Mirror images needed beyond each wall: the smoothed hats' reach."""
+        return int(math.ceil((SPREAD * sigma) / float(nodes[-1] - nodes[0]))) + 1
 
     def profiles(self, p, x, t, tracer=None):
         x = np.asarray(x, float)
