@@ -71,8 +71,9 @@ def _compare_from_run(run: Run):
 
 def judge_settings(run: Run, scene=None, exact=..., reach_margin=None):
     """``(exact name or None, given parameters)`` for ``run``: ``scene.compare``, else the
-    run's run.json, else its scenario file, else inferred; ``exact``/``reach_margin``
-    given here win."""
+    run's run.json, else its scenario file; where none of them names a solution, the one
+    ``registry.infer`` finds for the run's scene; ``exact``/``reach_margin`` given here
+    win."""
     compare = None
     if scene is not None:
         compare = scene.compare
@@ -81,7 +82,9 @@ def judge_settings(run: Run, scene=None, exact=..., reach_margin=None):
             run.summary.get("scenario", ""), run.summary.get("case", ""))
     given = {} if compare is None else compare.given()
     if exact is ...:
-        exact = compare.exact if compare is not None else registry.infer(run.scene())
+        exact = compare.exact if compare is not None else None
+        if exact is None:               # no solution named: the one the scene evidently is
+            exact = registry.infer(run.scene())
     elif compare is None or exact != compare.exact:
         given = {}
     if reach_margin is not None:

@@ -19,6 +19,7 @@ import numpy as np
 from pydantic import Field
 
 from .advection import tophat, unit_step
+from .detect import facts, uniform_stream
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, register, \
     sample_uniform
 
@@ -95,6 +96,26 @@ class _UniformFlow(ExactSolution):
             "x_lo": region("x_lo"), "x_hi": region("x_hi"), "c0": region("c0"),
             "Du": lambda: float(scene.tracer[tracer()].Du),
         }
+
+    def _inflow_tracer(self, scene):
+        """The constant tracer an inflow section brings (0 without one or where none is
+        given), None where it is not one number."""
+        if not scene.tracer_names:
+            return None
+        for side in ("left", "right"):
+            if getattr(scene.domain, side) == "inflow":
+                bnd = getattr(scene.boundary, side)
+                v = None if bnd is None else bnd.tracer.get(scene.tracer_names[0], 0.0)
+                return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+        return 0.0
+
+    def detect(self, scene):
+        """A channel (an open section) with a uniform stream and a tracer: the top hat
+        where the inflow brings none, the unit step where it brings a constant."""
+        if getattr(scene, "ndim", 1) != 1 or not uniform_stream(scene) or not facts(scene).open:
+            return False
+        c_in = self._inflow_tracer(scene)
+        return c_in is not None and (c_in != 0.0) == (self.name == "unit_step")
 
     def profiles(self, p, x, t, tracer=None):
         x = np.asarray(x, float)

@@ -31,6 +31,7 @@ import numpy as np
 from pydantic import Field
 
 from .dambreak import ritter, ritter_front, stoker, stoker_contact, stoker_state, stoker_tracer
+from .detect import at_rest_states
 from .mirror import EitherDirection, runs_left, swapped
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 
@@ -155,7 +156,7 @@ class Ritter(_DamBreak):
         caption="Dotted verticals: exact, particle and grid fronts.")
 
     def detect(self, scene):
-        if getattr(scene, "ndim", 1) != 1:       # in the plane: ritter_2d
+        if getattr(scene, "ndim", 1) != 1 or not at_rest_states(scene):   # the plane: ritter_2d
             return False
         p = dambreak_parameters(scene)
         return (p["h_left"] > 0.0) != (p["h_right"] > 0.0)
@@ -275,7 +276,7 @@ class Stoker(_DamBreak):
         caption="Dotted verticals: exact shock and contact.")
 
     def detect(self, scene):
-        if getattr(scene, "ndim", 1) != 1:
+        if getattr(scene, "ndim", 1) != 1 or not at_rest_states(scene):
             return False
         p = dambreak_parameters(scene)
         return p["h_left"] > 0.0 and p["h_right"] > 0.0 and p["h_left"] != p["h_right"]

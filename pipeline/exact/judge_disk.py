@@ -27,8 +27,10 @@ from pydantic import Field
 
 from .disk import fraction_between, leading_edge, walled_disk_concentration, \
     walled_leading_edge
-from .judge_normal import (NORMAL_FLOW_TABLE, NormalFlowParams, normal_flow_from_scene,
-                           normal_flow_metrics, normal_flow_summary, normal_velocity)
+from .detect import facts
+from .judge_normal import (NORMAL_FLOW_TABLE, NormalFlowParams, at_normal_velocity,
+                           normal_flow_from_scene, normal_flow_metrics, normal_flow_summary,
+                           normal_velocity)
 from .judge_plane import constant, plane_y
 from .mirror import mirrored_run, unmirror_positions
 from .registry import ExactSolution, ParameterError, ReportSpec, Table, register, shared_getters
@@ -145,6 +147,15 @@ class Disk(ExactSolution):
         caption="Centre line y = y0; black: the normal flow and the walled exact C.",
         overlays=(("leading_edge_exact", "k"), ("leading_edge_particles", "C1"),
                   ("leading_edge_paper", "C3")))
+
+    def detect(self, scene):
+        """Case 3's setting: a tracer in a uniform stream at its normal velocity down a
+        plane bed with friction (``disk_parameters`` then finds the disk)."""
+        f = facts(scene)
+        if not (f.uniform and f.open and not f.flat and not f.walls_inside and not f.releases
+                and f.tracers_varying):
+            return False            # a flat bed: advection_diffusion's
+        return at_normal_velocity(self, scene)
 
     def from_scene(self, scene):
         out = normal_flow_from_scene(scene, self.name)

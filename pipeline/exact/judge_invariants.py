@@ -21,6 +21,7 @@ from typing import Optional
 import numpy as np
 from pydantic import Field
 
+from .detect import mirror_symmetric
 from .judge_plane import plane_y
 from .registry import ExactSolution, Parameters, ReportSpec, Table, register
 
@@ -73,6 +74,13 @@ class Invariants(ExactSolution):
         sweep_columns=("volume_drift", "symmetry_h", "h_min_grid"),
         self_convergence=("h", "tracer"), summary=_summary,
         caption="Centre line y = y_centre (no exact solution to draw).")
+
+    fallback = True
+
+    def detect(self, scene):
+        """A 2D scene whose initial state (depth, bed, roughness, tracers; v odd) is
+        symmetric about its centre line y = y_centre: what must then hold is judged."""
+        return mirror_symmetric(scene)
 
     def from_scene(self, scene):
         def centre():

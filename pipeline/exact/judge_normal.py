@@ -15,6 +15,7 @@ from typing import Optional
 import numpy as np
 from pydantic import Field
 
+from .detect import facts
 from .judge_plane import _num, _pos, constant, plane_y
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 
@@ -91,6 +92,19 @@ def normal_flow_from_scene(scene, solution: str) -> dict:
             "x_max": lambda: float(scene.domain.x[1])}
 
 
+def at_normal_velocity(sol, scene) -> bool:
+    """Whether a scene's uniform initial velocity along x is the normal velocity of its
+    bed, roughness and depth (``sol`` a normal-flow solution), within NORMAL_FLOW_BAND."""
+    from ..scenario import initial_water
+
+    a, b = (float(v) for v in scene.domain.x)
+    xs = np.array([0.5 * (a + b)])
+    ys = None if getattr(scene, "ndim", 1) == 1 else np.array([0.5 * sum(map(float, scene.domain.y))])
+    vel = np.asarray(initial_water(scene, xs, ys)[1], float).reshape(-1)
+    un = normal_velocity(sol.resolve(scene))
+    return un != 0.0 and abs(vel[0] / un - 1.0) <= NORMAL_FLOW_BAND
+
+
 def normal_velocity(p) -> float:
     """u = d^(2/3) |S|^(1/2) / n, signed as the slope (down the bed)."""
     return math.copysign(p.depth ** (2.0 / 3.0) * math.sqrt(abs(p.slope)) / p.manning, p.slope)
@@ -164,6 +178,15 @@ class NormalFlow(ExactSolution):
 
     def from_scene(self, scene):
         return normal_flow_from_scene(scene, self.name)
+
+    def detect(self, scene):
+        """A uniform stream at its normal velocity (within NORMAL_FLOW_BAND) down a plane
+        bed with friction, between open sections; no tracer that varies (the disk's)."""
+        f = facts(scene)
+        if not (f.uniform and f.open and not f.flat and not f.walls_inside and not f.releases
+                and not f.tracers_varying):
+            return False
+        return at_normal_velocity(self, scene)
 
     def profiles(self, p, x, t, tracer=None):
         x = np.asarray(x, float)

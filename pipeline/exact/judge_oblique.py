@@ -41,6 +41,7 @@ import numpy as np
 from pydantic import Field
 from scipy.optimize import brentq, minimize_scalar
 
+from .detect import facts
 from .judge_plane import _num, _pos, constant, plane_y
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 from .registry import sample_uniform, shared_getters
@@ -226,6 +227,15 @@ class ObliqueJump(ExactSolution):
         out["margin"] = lambda: 3.0 * float(scene.numerics.dx)
         out["core"] = lambda: 3.0 * float(scene.numerics.dx)
         return out
+
+    def detect(self, scene):
+        """A uniform supercritical stream over a flat frictionless bed meeting one inclined
+        wall that turns into it."""
+        f = facts(scene)
+        if getattr(scene, "ndim", 1) != 2 or not (f.uniform and f.flat and f.frictionless):
+            return False
+        c = oblique_parameters(scene, self.name)
+        return c["u1"] > math.sqrt(float(scene.physics.g) * c["h1"])
 
     def resolve(self, scene, given=None):
         p = super().resolve(scene, given)

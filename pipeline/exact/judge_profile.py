@@ -46,6 +46,7 @@ import numpy as np
 from pydantic import Field
 from scipy.special import ndtr
 
+from .detect import facts, uniform_stream
 from .judge_plane import constant
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, register
 from .registry import sample_uniform
@@ -189,6 +190,11 @@ class AdvectionDiffusion(ExactSolution):
         if scene.ndim == 2:
             out["v"] = water("v")
         return out
+
+    def detect(self, scene):
+        """A uniform stream (or still water) over a flat frictionless bed with a tracer
+        whose initial value varies."""
+        return uniform_stream(scene) and bool(facts(scene).tracers_varying)
 
     def closed(self, scene) -> tuple:
         """Per axis (x[, y]): both ends walls (the profile mirrored there)."""

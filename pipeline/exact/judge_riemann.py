@@ -24,6 +24,7 @@ from typing import Optional
 import numpy as np
 from pydantic import Field
 
+from .detect import moving_states
 from .judge_dambreak import dambreak_parameters
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 from .registry import shared_getters
@@ -124,6 +125,13 @@ class Riemann(ExactSolution):
         out["x_min"] = lambda: float(scene.domain.x[0])
         out["x_max"] = lambda: float(scene.domain.x[1])
         return out
+
+    def detect(self, scene):
+        """Two states of a line, some water moving (at rest: ritter or stoker)."""
+        if getattr(scene, "ndim", 1) not in self.dims or not moving_states(scene):
+            return False
+        p = riemann_parameters(scene, self.name)
+        return (p["h_left"], p["u_left"]) != (p["h_right"], p["u_right"])
 
     def resolve(self, scene, given=None):
         p = super().resolve(scene, given)

@@ -67,6 +67,12 @@ def basin(scene, name: str = "thacker") -> dict:
         raise _fit_error(name, "the bed is not a basin (no upward curvature)")
     xc = -coef[1] / (2.0 * k)
     yc = -coef[2] / (2.0 * k) if plane else 0.0
+    # a bed with no real curvature (a plane: k at round-off) fits a basin centred far away
+    lo, hi = float(xs[0]), float(xs[-1])
+    if not lo - (hi - lo) <= xc <= hi + (hi - lo) or (
+            plane and not float(ys[0]) - (ys[-1] - ys[0]) <= yc <= float(ys[-1]) + (ys[-1] - ys[0])):
+        raise _fit_error(name, "the bed is not a basin (its fitted centre lies far outside "
+                         "the domain)")
     h0 = -float(coef[-1] - k * (xc * xc + yc * yc))     # b = k r^2 - h0
     if not h0 > 0.0:
         raise _fit_error(name, f"the basin's bottom is at {-h0:g} m, not below 0")

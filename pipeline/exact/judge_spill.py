@@ -22,6 +22,7 @@ from typing import Optional
 import numpy as np
 from pydantic import Field
 
+from .detect import facts
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, register, \
     uniform_flow_getters
 from .release import Continuous, Flow, Instantaneous, concentration, series_quantities
@@ -114,6 +115,12 @@ class Spill(ExactSolution):
             "decay": lambda: float(scene.tracer[tracer()].decay),
             "threshold": lambda: scene.tracer[tracer()].limit,
         }
+
+    def detect(self, scene):
+        """Releases into a uniform stream on a line (flat, frictionless)."""
+        f = facts(scene)
+        return getattr(scene, "ndim", 1) == 1 and f.releases and f.uniform and f.flat and \
+            f.frictionless
 
     def _releases(self, p):
         return scene_releases(p.scene, p.tracer)

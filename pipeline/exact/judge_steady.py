@@ -30,6 +30,7 @@ from pydantic import Field
 
 from .bump import _profile, bump_bed, goutal_maurel, pulsed_tracer, \
     travel_time
+from .detect import facts
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 
 __all__ = ["LakeAtRest", "Bump", "pulse_timing"]
@@ -56,6 +57,13 @@ class LakeAtRest(ExactSolution):
             f"max |u| particles {f(r.get('max_u'))} m/s, grid {f(r.get('linf_u'))} m/s; "
             f"free-surface change since t = 0: particles {f(r.get('eta_dev'))} m, grid "
             f"{f(r.get('linf_eta'))} m"))
+
+    def detect(self, scene):
+        """Still water with a level surface, closed (no open section, no release), no
+        tracer that diffuses (that is advection_diffusion's)."""
+        f = facts(scene)
+        return f.at_rest and f.level and not f.open and not f.releases and \
+            not f.tracers_diffusing
 
     def profiles(self, p, x, t, tracer=None):
         from ..scenario import initial_tracer, initial_water
@@ -168,6 +176,15 @@ class Bump(ExactSolution):
             f"from the jump; L1 C at the particles {f(r.get('l1_c_particles'))}; C in "
             f"[{f(r.get('c_min'), '.4g')}, {f(r.get('c_max'), '.4g')}]"),
         caption="")
+
+    def detect(self, scene):
+        """A line's steady flow over a frictionless bed with relief: a constant discharge
+        in on the left, an outflow on the right."""
+        f = facts(scene)
+        left = getattr(scene.boundary, "left", None)
+        return (getattr(scene, "ndim", 1) == 1 and not f.flat and f.frictionless
+                and scene.domain.left == "inflow" and scene.domain.right == "outflow"
+                and left is not None and left.discharge is not None and not f.releases)
 
     def from_scene(self, scene):
         def boundary(side, key):

@@ -22,7 +22,8 @@ import numpy as np
 from pydantic import Field
 
 from .dambreak import stoker_state
-from .judge_dambreak import Stoker, StokerParams
+from .detect import at_rest_states
+from .judge_dambreak import Stoker, StokerParams, dambreak_parameters
 from .judge_plane import CENTRE_BAND_DX, _centre
 from .judge_riemann import Riemann, RiemannParams
 from .mirror import runs_left, swapped
@@ -106,7 +107,11 @@ class Stoker2D(_OnCentreLine, Stoker):
         return out
 
     def detect(self, scene):
-        return False            # named in [case.compare]: a 2D scene is judged as it says
+        """Water at rest across a 2D channel, both sides of the dam wet (dry: ritter_2d)."""
+        if getattr(scene, "ndim", 1) != 2 or not at_rest_states(scene):
+            return False
+        p = dambreak_parameters(scene)
+        return p["h_left"] > 0.0 and p["h_right"] > 0.0 and p["h_left"] != p["h_right"]
 
     def metrics(self, rec, run, i, t, p):
         from ..compare.fields2d import centre_line

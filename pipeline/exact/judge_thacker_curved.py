@@ -26,6 +26,7 @@ from typing import Optional
 import numpy as np
 from pydantic import Field
 
+from .detect import facts
 from .judge_sloshing import FIT_TOL, basin
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 from .registry import shared_getters
@@ -110,6 +111,14 @@ class ThackerCurved(ExactSolution):
                              ("h0", "a", "A", "xc", "yc"))
         out["g"] = lambda: float(scene.physics.g)
         return out
+
+    def detect(self, scene):
+        """Water at rest with a paraboloid surface in a paraboloid basin, frictionless."""
+        f = facts(scene)
+        if getattr(scene, "ndim", 1) != 2 or not f.at_rest or not f.frictionless or f.level:
+            return False
+        thacker_curved_parameters(scene, self.name)
+        return True
 
     def _state(self, p, x, y, t):
         return thacker_curved(x, y, t, p.h0, p.a, p.A, p.xc, p.yc, p.g)

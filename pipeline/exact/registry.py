@@ -100,6 +100,8 @@ class ExactSolution:
     title: ClassVar[str] = ""
     #: the scene dimensions it judges (1: a line, 2: the plane)
     dims: ClassVar[tuple] = (1,)
+    #: inferred only where no other solution detects the scene (a judge of invariants)
+    fallback: ClassVar[bool] = False
     Params: ClassVar[type[Parameters]] = Parameters
     report: ClassVar[ReportSpec] = ReportSpec()
 
@@ -209,14 +211,23 @@ def _listing() -> str:
 
 
 def infer(scene) -> Optional[str]:
-    """The first registered solution that :meth:`~ExactSolution.detect` s the scene."""
+    """The first registered solution that :meth:`~ExactSolution.detect` s the scene and
+    whose parameters it then resolves (a detection that cannot be judged is passed over),
+    None where none does. Each solution's ``detect`` asks for the scene's own evident
+    signature (a dam at rest, still water, a uniform stream with a tracer, ...); a
+    ``fallback`` solution (``invariants``) is tried only after all the others."""
     _load()
-    for name, sol in REGISTRY.items():
-        try:
-            if sol.detect(scene):
-                return name
-        except ValueError:
-            continue
+    dims = getattr(scene, "ndim", 1)
+    for fallback in (False, True):
+        for name, sol in REGISTRY.items():
+            if dims not in sol.dims or sol.fallback != fallback:
+                continue
+            try:
+                if sol.detect(scene):
+                    sol.resolve(scene)
+                    return name
+            except (ValueError, KeyError, TypeError, ZeroDivisionError):
+                continue
     return None
 
 

@@ -40,11 +40,15 @@ def case_page(job: Job, df: pd.DataFrame, out_dir: pathlib.Path, profile_name: s
     if scene is not None and scene.description:
         parts.append(f"<p>{html.escape(scene.description)}</p>")
     exact = scene.compare.exact if scene is not None else None
+    inferred = exact is None and scene is not None and registry.infer(scene) is not None
+    if inferred:
+        exact = registry.infer(scene)
     given = scene.compare.given() if scene is not None else {}
     sol = registry.get(exact) if exact else None
     spec = _spec(exact)
     shown = html.escape(f"{exact} ({sol.describe()})" if sol else str(exact))
     parts.append(f"<p>Exact solution: <b>{shown}</b>"
+                 + (" (inferred from the scene: it names none)" if inferred else "")
                  + (" with " + ", ".join(f"<code>{html.escape(k)} = {html.escape(str(v))}</code>"
                                          for k, v in given.items()) if given else "")
                  + f". Profile <code>{html.escape(profile_name)}</code>"
