@@ -24,31 +24,42 @@ from pipeline.scenario import load_scene
 G, Q, N, L = 9.81, 2.0, 0.033, 1000.0
 
 
-def _macdonald(x):
+def _macdonald(x, supercritical=False):
+    """MacDonald's subcritical depth (module docstring), or a supercritical one of the same
+    construction, h = 0.68 (1 - 0.08 exp(-16 (x / L - 1/2)^2)) (Froude 1.18-1.35: below
+    1.5, where steady supercritical flow with Manning friction breaks into roll waves; at
+    Froude 1.8-2.3 the run did), and the bed."""
     s = np.exp(-16.0 * (x / L - 0.5) ** 2)
-    h = (4.0 / G) ** (1.0 / 3.0) * (1.0 + 0.5 * s)
-    dh = (4.0 / G) ** (1.0 / 3.0) * 0.5 * s * (-32.0 * (x / L - 0.5) / L)
+    ds = s * (-32.0 * (x / L - 0.5) / L)
+    if supercritical:
+        h, dh = 0.68 * (1.0 - 0.08 * s), -0.68 * 0.08 * ds
+    else:
+        h = (4.0 / G) ** (1.0 / 3.0) * (1.0 + 0.5 * s)
+        dh = (4.0 / G) ** (1.0 / 3.0) * 0.5 * ds
     db = (Q * Q / (G * h ** 3) - 1.0) * dh - N * N * Q * Q / h ** (10.0 / 3.0)
     b = np.concatenate(([0.0], np.cumsum(0.5 * (db[1:] + db[:-1]) * np.diff(x))))
     return h, b - b[-1]
 
 
-def _scene(path, table):
+def _scene(path, table, supercritical=False, compare=None):
     x = np.linspace(0.0, L, 2001)
-    h, b = _macdonald(x)
+    h, b = _macdonald(x, supercritical)
     pd.DataFrame({"x": x, "h": h, "u": Q / h}).to_csv(table, index=False)
     fmt = lambda a: "[" + ", ".join(f"{v:.15g}" for v in a) + "]"  # noqa: E731
+    ends = (f"boundary.left.depth = {float(h[0])!r}\nboundary.right = {{}}" if supercritical
+            else f"boundary.right.depth = {float(h[-1])!r}")
+    compare = compare or f'{{exact = "reference", file = "{table}"}}'
     path.write_text(f'''title = "MacDonald subcritical"
 description = "long channel with friction over the bed that keeps h(x) steady"
 [[case]]
 name = "mac"
 domain = {{x = [0.0, {L}], left = "inflow", right = "outflow"}}
 boundary.left.discharge = {Q}
-boundary.right.depth = {float(h[-1])!r}
+{ends}
 numerics.dx = 5.0
 output.times = [1000.0]
 output.grid_dx = 2.5
-compare = {{exact = "reference", file = "{table}"}}
+compare = {compare}
 [case.bed]
 manning_n = {N}
 elevation = {{x = {fmt(x)}, value = {fmt(b)}}}
@@ -73,3 +84,54 @@ def test_macdonald_subcritical_stays_on_its_exact_state(tmp_path):
     err = np.abs(np.nan_to_num(run.grid["h"][-1]) - he)
     assert err[xg > 20.0].max() < 0.01            # 1 % of the depth away from the inlet
     assert r["linf_h"] == pytest.approx(err.max(), rel=1e-9)
+
+
+# ---- the same channels judged by the steady gradually varied flow (exact = "steady_flow"),
+# integrated from the scene's own bed and roughness: its depth is MacDonald's to the
+# trapezoidal rule's error in the tabulated bed (1e-5 relative)
+@pytest.mark.parametrize("supercritical", [False, True])
+def test_steady_flow_integrates_macdonald(tmp_path, supercritical):
+    from pipeline.exact.registry import get, infer
+
+    path, table = tmp_path / "mac.toml", tmp_path / "mac.csv"
+    _scene(path, table, supercritical, compare="{}")
+    scene = load_scene(str(path), "mac")
+    assert infer(scene) == "steady_flow"
+    sol = get("steady_flow")
+    p = sol.resolve(scene)
+    assert p.branch == ("supercritical" if supercritical else "subcritical")
+    x = np.linspace(0.0, L, 1001)
+    h, u, _ = sol.profiles(p, x, 0.0)
+    he = _macdonald(x, supercritical)[0]
+    assert np.max(np.abs(h / he - 1.0)) < 1e-5
+    assert np.allclose(h * u, Q, rtol=1e-12)
+
+
+def test_steady_flow_refuses_a_flow_that_turns_critical(tmp_path):
+    from pipeline.exact.registry import ParameterError, get
+
+    path, table = tmp_path / "mac.toml", tmp_path / "mac.csv"
+    _scene(path, table, compare="{}")
+    # a supercritical inflow 0.5 m deep into this mild channel rises to the critical depth
+    # downstream (an M3 curve ending in a jump)
+    scene = load_scene(str(path), "mac", ["boundary.left.depth=0.5"])
+    with pytest.raises(ParameterError, match="turns critical near x"):
+        get("steady_flow").resolve(scene)
+
+
+@pytest.mark.parametrize("supercritical", [False, True])
+def test_sph_runs_judged_by_the_steady_flow(tmp_path, supercritical):
+    """The SPH runs started on the exact state stay on it: measured at dx = 5 m, t = 1000 s,
+    rel. L1 of depth 1.6e-3 (subcritical, as by the reference table) and 9.8e-4
+    (supercritical; 4.1e-4 at dx = 2.5 m), the largest errors within 3 dx of the ends."""
+    path, table = tmp_path / "mac.toml", tmp_path / "mac.csv"
+    _scene(path, table, supercritical, compare='{exact = "steady_flow"}')
+    scene = load_scene(str(path), "mac")
+    paths = run_to_files(scene, str(tmp_path / "run"), progress=False)
+    (r,) = run_metrics(paths["summary"].parent, scene).values()
+    assert r["l1_h"] < 3e-3 and r["l1_u"] < 3e-3, (r["l1_h"], r["l1_u"])
+    if not supercritical:       # the same run judged by the table of MacDonald's formula
+        by_table = load_scene(str(path), "mac", [f'compare={{exact="reference", file="{table}"}}'])
+        (ref,) = run_metrics(paths["summary"].parent, by_table).values()
+        assert r["l1_h"] == pytest.approx(ref["l1_h"], abs=1e-4)
+        assert r["linf_h"] == pytest.approx(ref["linf_h"], abs=1e-4)

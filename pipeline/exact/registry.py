@@ -182,7 +182,8 @@ def register(cls):
 def _load() -> None:
     """Import the modules that register the shipped solutions (idempotent)."""
     from . import judge_advection, judge_dambreak, judge_steady, judge_sloshing  # noqa: F401
-    from . import judge_plane, judge_normal, judge_disk, judge_invariants  # noqa: F401
+    from . import judge_plane, judge_normal, judge_backwater, judge_disk  # noqa: F401
+    from . import judge_invariants  # noqa: F401
     from . import judge_stoker2d, judge_reference, judge_riemann  # noqa: F401
     from . import judge_thacker_curved, judge_oblique, judge_profile  # noqa: F401
     from . import judge_spill  # noqa: F401
