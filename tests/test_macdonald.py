@@ -41,20 +41,27 @@ def _macdonald(x, supercritical=False):
     return h, b - b[-1]
 
 
-def _scene(path, table, supercritical=False, compare=None):
+def _scene(path, table, supercritical=False, compare=None, mirrored=False):
+    """The channel's scene; ``mirrored``: turned end for end (x -> L - x), the flow
+    towards -x entering on the right."""
     x = np.linspace(0.0, L, 2001)
     h, b = _macdonald(x, supercritical)
-    pd.DataFrame({"x": x, "h": h, "u": Q / h}).to_csv(table, index=False)
+    u = Q / h
+    if mirrored:
+        h, b, u = h[::-1], b[::-1], -u[::-1]
+    pd.DataFrame({"x": x, "h": h, "u": u}).to_csv(table, index=False)
     fmt = lambda a: "[" + ", ".join(f"{v:.15g}" for v in a) + "]"  # noqa: E731
-    ends = (f"boundary.left.depth = {float(h[0])!r}\nboundary.right = {{}}" if supercritical
-            else f"boundary.right.depth = {float(h[-1])!r}")
+    inlet, outlet = ("right", "left") if mirrored else ("left", "right")
+    h_in, h_out = (h[-1], h[0]) if mirrored else (h[0], h[-1])
+    ends = (f"boundary.{inlet}.depth = {float(h_in)!r}\nboundary.{outlet} = {{}}" if supercritical
+            else f"boundary.{outlet}.depth = {float(h_out)!r}")
     compare = compare or f'{{exact = "reference", file = "{table}"}}'
     path.write_text(f'''title = "MacDonald subcritical"
 description = "long channel with friction over the bed that keeps h(x) steady"
 [[case]]
 name = "mac"
-domain = {{x = [0.0, {L}], left = "inflow", right = "outflow"}}
-boundary.left.discharge = {Q}
+domain = {{x = [0.0, {L}], {inlet} = "inflow", {outlet} = "outflow"}}
+boundary.{inlet}.discharge = {-Q if mirrored else Q}
 {ends}
 numerics.dx = 5.0
 output.times = [1000.0]
@@ -66,7 +73,7 @@ elevation = {{x = {fmt(x)}, value = {fmt(b)}}}
 [[case.water]]
 x = [0.0, {L}]
 surface = {{x = {fmt(x)}, value = {fmt(h + b)}}}
-velocity = {{x = {fmt(x)}, value = {fmt(Q / h)}}}
+velocity = {{x = {fmt(x)}, value = {fmt(u)}}}
 ''')
 
 
@@ -135,3 +142,28 @@ def test_sph_runs_judged_by_the_steady_flow(tmp_path, supercritical):
         (ref,) = run_metrics(paths["summary"].parent, by_table).values()
         assert r["l1_h"] == pytest.approx(ref["l1_h"], abs=1e-4)
         assert r["linf_h"] == pytest.approx(ref["linf_h"], abs=1e-4)
+
+
+def test_steady_flow_towards_minus_x_judged_in_the_mirror(tmp_path):
+    from pipeline.exact.registry import get, infer
+
+    sol = get("steady_flow")
+    x = np.linspace(0.0, L, 501)
+    got = {}
+    for mirrored in (False, True):
+        d = tmp_path / str(mirrored)
+        d.mkdir()
+        _scene(d / "mac.toml", d / "mac.csv", compare="{}", mirrored=mirrored)
+        scene = load_scene(str(d / "mac.toml"), "mac")
+        assert infer(scene) == "steady_flow"
+        p = sol.resolve(scene)
+        assert p.direction == (-1 if mirrored else 1) and p.q == Q
+        got[mirrored] = sol.profiles(p, x, 0.0)[:2]
+    # alike to the integration's accuracy against the tabulated bed (its adaptive steps meet
+    # the table's kinks at mirrored positions, in floating point: 2.4e-7 m apart at most)
+    assert np.allclose(got[True][0], got[False][0][::-1], rtol=1e-6)
+    assert np.allclose(got[True][1], -got[False][1][::-1], rtol=1e-6)
+    scene = load_scene(str(tmp_path / "True" / "mac.toml"), "mac", ['compare={exact="steady_flow"}'])
+    paths = run_to_files(scene, str(tmp_path / "run"), progress=False)
+    (r,) = run_metrics(paths["summary"].parent, scene).values()
+    assert r["l1_h"] < 3e-3 and r["l1_u"] < 3e-3, (r["l1_h"], r["l1_u"])

@@ -20,7 +20,9 @@ Bernoulli's subcritical and supercritical flows over any bed.
 
 Parameters from the scene: q from the inflow's ``discharge`` (or its velocity times its
 depth), the branch from what the sections impose (an outflow depth: subcritical; an inflow
-depth: supercritical), the flow along +x (the inflow on the left). Record fields: h_c,
+depth: supercritical), the direction from where the inflow is (``direction`` -1: towards -x,
+judged in the mirror image x -> x_min + x_max - x; ``q`` is the discharge's size). Record
+fields: h_c,
 froude_min, froude_max (of the exact state), l1_h, l2_h, linf_h, l1_u, l2_u, linf_u on the
 grid over the reach (``margin`` clear of each end, default 0), l1_h_domain_mean,
 q_uniformity (max |h u / q - 1| at the particles in the reach).
@@ -152,6 +154,8 @@ class SteadyFlowParams(Parameters):
     margin: float = Field(default=0.0, ge=0, allow_inf_nan=False)
     x_min: Optional[float] = _num()
     x_max: Optional[float] = _num()
+    #: +1: the flow runs towards +x (the inflow at x_min), -1: towards -x
+    direction: Optional[Literal[1, -1]] = None
     g: Optional[float] = _pos()
 
 
@@ -177,44 +181,52 @@ class SteadyFlow(ExactSolution):
                               f"uniform to {f(r.get('q_uniformity'))}"))
 
     def from_scene(self, scene):
-        def side(name):
+        def direction():
+            return -1 if scene.domain.right == "inflow" and scene.domain.left != "inflow" else 1
+
+        def side(end):          # "in" or "out": the boundary table of the inflow or outflow
+            name = ("left" if end == "in" else "right") if direction() > 0 else \
+                ("right" if end == "in" else "left")
             return getattr(scene.boundary, name, None)
 
         def q():
-            left = side("left")
-            if scene.domain.left != "inflow" or left is None:
-                raise ParameterError("q", "no inflow on the left; give q", self.name)
-            v = constant(left.discharge)
-            if v is None and constant(left.velocity) is not None and constant(left.depth):
-                v = constant(left.velocity) * constant(left.depth)
+            bnd = side("in")
+            if bnd is None or "inflow" not in (scene.domain.left, scene.domain.right):
+                raise ParameterError("q", "no inflow section; give q", self.name)
+            v = constant(bnd.discharge)
+            if v is None and constant(bnd.velocity) is not None and constant(bnd.depth):
+                v = constant(bnd.velocity) * constant(bnd.depth)
             if v is None:
                 raise ParameterError("q", "the inflow's discharge is not one constant number; "
                                      "give q", self.name)
-            return v
+            if direction() * v <= 0.0:
+                raise ParameterError("q", f"the inflow's discharge {v:g} m2/s (along +x) does "
+                                     "not enter the channel", self.name)
+            return abs(v)
 
         def branch():
-            left, right = side("left"), side("right")
-            if left is not None and constant(left.depth) is not None:
+            if side("in") is not None and constant(side("in").depth) is not None:
                 return "supercritical"
-            if right is not None and constant(right.depth) is not None:
+            if side("out") is not None and constant(side("out").depth) is not None:
                 return "subcritical"
             raise ParameterError("branch", "neither an inflow depth (supercritical) nor an "
                                  "outflow depth (subcritical) is imposed; give branch, h_in "
                                  "or h_out", self.name)
 
-        def depth(name):
-            return lambda: constant(getattr(side(name), "depth", None)) if side(name) else None
+        def depth(end):
+            return lambda: constant(getattr(side(end), "depth", None)) if side(end) else None
 
-        return {"q": q, "branch": branch, "h_out": depth("right"), "h_in": depth("left"),
+        return {"q": q, "branch": branch, "h_out": depth("out"), "h_in": depth("in"),
+                "direction": direction,
                 "x_min": lambda: float(scene.domain.x[0]),
                 "x_max": lambda: float(scene.domain.x[1]),
                 "g": lambda: float(scene.physics.g)}
 
     def detect(self, scene):
-        """A line between an inflow (left) and an outflow with friction somewhere."""
+        """A line between an inflow and an outflow, with friction somewhere."""
         f = facts(scene)
         return (getattr(scene, "ndim", 1) == 1 and not f.frictionless and not f.releases
-                and scene.domain.left == "inflow" and scene.domain.right == "outflow")
+                and {scene.domain.left, scene.domain.right} == {"inflow", "outflow"})
 
     def resolve(self, scene, given=None):
         p = super().resolve(scene, given)
@@ -238,29 +250,30 @@ class SteadyFlow(ExactSolution):
 
         scene = p.scene
         end = p.h_out if p.branch == "subcritical" else p.h_in
-        key = (id(scene), p.q, p.branch, end, p.x_min, p.x_max, p.g)
+        key = (id(scene), p.q, p.branch, end, p.x_min, p.x_max, p.g, p.direction)
         cache = getattr(self, "_solutions", None)
+        mirror = (lambda xx: p.x_min + p.x_max - xx) if p.direction == -1 else (lambda xx: xx)
         if cache is None or cache[0] != key:
-            def field(fn):
-                return lambda xx: np.asarray(fn(scene, xx), float) * np.ones_like(xx)
+            def field(fn):         # along the flow: a flow towards -x in its mirror image
+                return lambda xx: np.asarray(fn(scene, mirror(xx)), float) * np.ones_like(xx)
 
             self._solutions = cache = (key, steady_solution(
                 field(bed_elevation), field(manning_n), p.q, p.g, p.branch, end, p.x_min,
                 p.x_max))
-        return cache[1](x)
+        return cache[1](mirror(np.asarray(x, float)))
 
     def profiles(self, p, x, t, tracer=None):
         h = self._profile(p, np.asarray(x, float))
-        return h, p.q / h, None
+        return h, (p.direction or 1) * p.q / h, None
 
     def metrics(self, rec, run, i, t, p):
         from ..compare.norms import put
 
         xg = np.asarray(run.grid["x"], float)
         he = self._profile(p, xg)
-        ue = p.q / he
+        ue = (p.direction or 1) * p.q / he
         reach = (xg >= p.x_min + p.margin) & (xg <= p.x_max - p.margin)
-        fr = ue / np.sqrt(p.g * he)
+        fr = np.abs(ue) / np.sqrt(p.g * he)
         rec.update(branch=p.branch, h_c=(p.q * p.q / p.g) ** (1.0 / 3.0),
                    froude_min=float(fr[reach].min()), froude_max=float(fr[reach].max()))
         put(rec, "h", _norms(run.grid["h"][i], he, reach))
@@ -270,4 +283,5 @@ class SteadyFlow(ExactSolution):
         xp = run.particles["x"][:, i]
         ok = np.isfinite(xp) & (xp >= p.x_min + p.margin) & (xp <= p.x_max - p.margin)
         hp, up = run.particles["h"][ok, i], run.particles["u"][ok, i]
-        rec["q_uniformity"] = float(np.max(np.abs(hp * up / p.q - 1.0))) if ok.any() else math.nan
+        rec["q_uniformity"] = float(np.max(np.abs(hp * up * (p.direction or 1) / p.q - 1.0))) \
+            if ok.any() else math.nan
