@@ -177,7 +177,8 @@ def format_judgement(j: dict) -> str:
         f"{j['exact']} ({sol.describe()})" if sol else "none")
     lines = [head]
     if j["parameters"]:
-        lines.append("  parameters: " + ", ".join(f"{k} = {_fmt(v) if not isinstance(v, dict) else v}"
+        # parameters in full (positions such as x0 = 512005 m need more than four digits)
+        lines.append("  parameters: " + ", ".join(f"{k} = {_fmt(v, '.10g') if not isinstance(v, dict) else v}"
                                                  for k, v in j["parameters"].items()))
     for r in j["records"]:
         lines.append(f"t = {_fmt(r['t'], 'g')} s:")
