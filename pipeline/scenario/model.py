@@ -18,6 +18,7 @@ from pydantic import PrivateAttr, ValidationError, model_validator
 
 from . import overrides as _ov
 from .compare import EXACT_SOLUTIONS, Compare, compare_issues  # noqa: F401  ([case.compare])
+from .boundary_checks import boundary_issues
 from .errors import SceneIssues
 from .messages import error_lines, raise_lines
 from .resources import memory_issue
@@ -174,64 +175,12 @@ class Scene(_Model):
                 _check(issues, loc + ("value",), r.value, *r.x, minimum=0.0,
                        what="concentration", y=ry)
         for side in ("left", "right"):
-            issues.extend(self._boundary_issues(side))
+            issues.extend(boundary_issues(self, side))
         issues.extend(wall_issues(self.walls, self.domain) + spill_issues(self)
                       + terrain_issues(self) + compare_issues(self))
         if issues:
             raise SceneIssues(issues)
         return self
-
-    def _boundary_issues(self, side: str) -> list[tuple[tuple, Any, str]]:
-        """What is wrong with the open boundary table of one side."""
-        issues: list[tuple[tuple, Any, str]] = []
-        kind = getattr(self.domain, side)
-        ob = getattr(self.boundary, side)
-        loc = ("boundary", side)
-        if kind == "wall":
-            if ob is not None:
-                issues.append((loc, "...", f"domain.{side} is a wall: an open-boundary table "
-                               f"[case.boundary.{side}] needs domain.{side} = \"inflow\" or "
-                               f"\"outflow\""))
-            return issues
-        if ob is None:
-            return [(loc, None, f"domain.{side} = {kind!r} needs a [case.boundary.{side}] "
-                     "table saying what it imposes")]
-        if kind == "inflow":
-            if ob.velocity is None and ob.discharge is None:
-                issues.append((loc, "...", "an inflow imposes velocity or discharge (and depth "
-                               "too where it is supercritical)"))
-            if ob.velocity is not None and ob.discharge is not None:
-                issues.append((loc + ("discharge",), ob.discharge,
-                               "give velocity or discharge, not both"))
-            inward = 1.0 if side == "left" else -1.0      # into the domain, along +x or -x
-            for key in ("velocity", "discharge"):
-                spec = getattr(ob, key)
-                if spec is None or not (self.output.times or self.output.t_end):
-                    continue
-                t = np.linspace(0.0, float(self.t_end), 2001)
-                vals = inward * np.asarray(SeriesT.of(spec).at(t), float) * np.ones_like(t)
-                if (vals < 0.0).any():
-                    k = int(np.argmin(vals))
-                    issues.append((loc + (key,), spec, f"an inflow at the {side} end flows "
-                                   f"{'+x' if side == 'left' else '-x'} (into the domain): "
-                                   f"{key} is {inward * vals[k]:g} at t = {t[k]:g} s"))
-            missing = [k for k in self.tracer if k not in ob.tracer]
-            if missing:
-                issues.append((loc + ("tracer",), dict(ob.tracer),
-                               f"an inflow needs the concentration of every tracer entering "
-                               f"(missing: {', '.join(missing)})"))
-        else:
-            if ob.velocity is not None or ob.discharge is not None:
-                issues.append((loc, "...", "an outflow imposes its depth (subcritical) or "
-                               "nothing (supercritical), never a velocity or discharge"))
-            if ob.tracer:
-                issues.append((loc + ("tracer",), dict(ob.tracer),
-                               "an outflow takes the concentration of the water leaving"))
-        unknown = [k for k in ob.tracer if k not in self.tracer]
-        if unknown:
-            issues.append((loc + ("tracer",), dict(ob.tracer),
-                           f"unknown tracer(s) {', '.join(unknown)}"))
-        return issues
 
     # ---- resolved values -------------------------------------------------------------
     @property

@@ -3,9 +3,10 @@ entering and leaving, and the solute (and water) that crosses each section.
 
 Buffer zones of ``buffer_layers`` particles (spacing dx) lie just outside each section.
 They move with the boundary state; one that crosses into the domain becomes a fluid
-particle and a new buffer particle is spawned behind the zone; a fluid particle that
-crosses an outflow section joins its buffer (it is removed from the fluid) and is
-deleted once past the zone. Storage keeps its capacity: deleted particles are marked
+particle and a new buffer particle is spawned behind the zone (at an outflow whose flow has
+turned inwards, as a tide makes it, only where the buffer's row no longer fills the zone:
+``OpenBoundaries._refill``); a fluid particle that crosses an outflow section joins its
+buffer (it is removed from the fluid) and is deleted once past the zone. Storage keeps its capacity: deleted particles are marked
 inactive (mass 0) and compacted away when they pile up.
 
 With w the velocity along the section's inward normal and c = sqrt(g d):
@@ -243,11 +244,13 @@ class OpenBoundaries:
                 p.rho0[i] = p.rho[i]
                 s.solute_in += p.m[i] * p.conc[:, i] / model.rho_w
                 s.water_in += p.m[i] / model.rho_w
-                if s.kind == "inflow":
+                if s.kind == "inflow":          # the zone kept full behind it
                     back = s.n_in * s.layers * s.dx
                     pos = p.x[i] - back if model.ndim == 1 else (p.x[i, 0] - back, p.x[i, 1])
-                    model.add_particle(pos, self._vel(model, s.v_b), model.rho_w * s.d_b, s.c_b,
-                                       kind=s.code)
+                    model.add_particle(pos, self._vel(model, s.v_b), model.rho_w * s.d_b,
+                                       s.c_b, kind=s.code)
+                else:                               # an outflow's flow turned inwards (a tide)
+                    self._refill(model, s, i)
             for i in past[:n_past]:                       # past the outer edge of the zone
                 model.deactivate(i)
         model.compact_if_needed()
@@ -260,6 +263,31 @@ class OpenBoundaries:
                 s.c_b = s.tracer_values(t)
                 set_buffer_conc(n, p.state, s.code, s.c_b)
             set_buffer_state(n, p.state, s.code, s.v_b, model.rho_w * s.d_b)
+
+    def _refill(self, model, s, i):
+        """After buffer particle ``i`` of outflow ``s`` entered the domain (the flow there
+        turned inwards): where the buffer left in its row (a band dx wide across a 2D
+        section) no longer reaches layers - 1 spacings out, one more particle behind its
+        outermost, with the water that particle holds. Only a gap is filled: a particle that
+        dithers across the section at slack water adds none."""
+        p = model.p
+        n = p.n
+        out = -s.n_in
+        buf = p.kind[:n] == s.code
+        if model.ndim == 2:
+            buf &= np.abs(p.x[:n, 1] - p.x[i, 1]) < 0.5 * s.dx
+            dist = out * (p.x[:n, 0] - s.x_s)
+        else:
+            dist = out * (p.x[:n] - s.x_s)
+        idx = np.nonzero(buf)[0]
+        far = float(dist[idx].max()) if idx.size else 0.0
+        if far >= (s.layers - 1.0) * s.dx:
+            return
+        j = int(idx[np.argmax(dist[idx])]) if idx.size else i
+        xb = s.x_s + out * (far + s.dx)
+        pos = xb if model.ndim == 1 else (xb, p.x[i, 1])
+        model.add_particle(pos, self._vel(model, s.v_b), model.rho_w * s.d_b,
+                           p.conc[:, j].copy(), kind=s.code)
 
     def balance(self):
         """Per-section totals of solute and water that crossed (for run.json)."""

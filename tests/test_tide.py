@@ -1,0 +1,60 @@
+"""A tide through an outflow section: the flow there turns inwards every half period, and the
+section takes water in as well as out (``OpenBoundaries._refill`` keeps its buffer's rows full
+without piling particles up at slack water). A flat frictionless basin 2 km long and 2 m
+deep, closed by a wall at x = 0, with the depth at x = 2 km imposed as 2 + 0.1 sin(2 pi t /
+3600) m: the linear (d'Alembert) solution with the wall reflecting (+1) and the section
+reflecting (-1) gives the level at the wall
+
+    eta(0, t) = 2 sum_k (-1)^k F(t - (2k + 1) L / c),    F(t) = 0.1 sin(2 pi t / 3600) (t > 0),
+
+c = sqrt(g H). Before the buffer was refilled, the section stopped taking water in after the
+first ebb and the level at the wall stayed near -0.06 m while the tide rose (an error of
+more than the whole amplitude). Bound: 20 % of the largest exact level, for the wave's own
+nonlinearity (0.2 m of amplitude at the wall on 2 m of water) and the whole particles that
+carry the tidal prism (one particle's water spread over the basin is 0.005 m)."""
+import json
+import math
+
+import numpy as np
+
+from pipeline.compare import load_run
+from pipeline.runner import run_to_files
+from pipeline.scenario import load_scene
+
+H, L, A, T, G = 2.0, 2000.0, 0.1, 3600.0, 9.81
+
+
+def _wall_level(t):
+    c = math.sqrt(G * H)
+    s, k = 0.0, 0
+    while t - (2 * k + 1) * L / c > 0.0:
+        s += (-1) ** k * A * math.sin(2.0 * math.pi / T * (t - (2 * k + 1) * L / c))
+        k += 1
+    return 2.0 * s
+
+
+def test_tide_in_and_out_of_a_closed_basin(tmp_path):
+    times = [300.0 * k for k in range(1, 25)]
+    (tmp_path / "tide.toml").write_text(f'''title = "tide"
+description = "a tide into a closed basin through an outflow section"
+[[case]]
+name = "tide"
+domain = {{x = [0.0, {L}], left = "wall", right = "outflow"}}
+water = [{{x = [0.0, {L}], depth = {H}}}]
+boundary.right = {{depth = "{H} + {A} * sin(2 * 3.141592653589793 * t / {T})"}}
+numerics.dx = 5.0
+output.times = {times}
+''')
+    scene = load_scene(str(tmp_path / "tide.toml"), "tide")
+    paths = run_to_files(scene, str(tmp_path), progress=False)
+    run = load_run(paths["summary"].parent)
+    exact = np.array([_wall_level(t) for t in run.times])
+    sph = np.array([float(run.grid["h"][i][0]) - H for i in range(len(run.times))])
+    assert np.max(np.abs(sph - exact)) <= 0.2 * np.max(np.abs(exact)), np.c_[run.times, sph, exact]
+    diag = json.loads(paths["summary"].read_text())["diagnostics"]
+    vol = np.array(diag["water_volume"])
+    net = np.array([b["right"]["water_in"] - b["right"]["water_out"]
+                    for b in diag["boundary_balance"]])
+    assert np.allclose(vol - vol[0], net, rtol=0, atol=1e-9 * vol[0])
+    # the basin filled and emptied twice: its volume swung both ways
+    assert (vol - vol[0]).max() > 100.0 and (vol - vol[0]).min() < -100.0
