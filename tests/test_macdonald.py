@@ -167,3 +167,24 @@ def test_steady_flow_towards_minus_x_judged_in_the_mirror(tmp_path):
     paths = run_to_files(scene, str(tmp_path / "run"), progress=False)
     (r,) = run_metrics(paths["summary"].parent, scene).values()
     assert r["l1_h"] < 3e-3 and r["l1_u"] < 3e-3, (r["l1_h"], r["l1_u"])
+
+
+@pytest.mark.parametrize("supercritical", [False, True])
+def test_steady_flow_in_a_plane_channel(tmp_path, supercritical):
+    """The same channels 30 m wide in the plane (the bed a table in x only): every grid row
+    judged against the line's steady flow. Measured at dx = 10 m: L1 of depth 2.6e-3 /
+    2.0e-3; the line's bound (3e-3 at dx = 5 m, first order at the ends) doubled for the
+    doubled spacing. No cross-channel flow but round-off."""
+    from pipeline.exact.registry import infer
+
+    path, table = tmp_path / "mac.toml", tmp_path / "mac.csv"
+    _scene(path, table, supercritical, compare="{}")
+    path.write_text(path.read_text().replace("domain = {x = [0.0, 1000.0],",
+                                             "domain = {x = [0.0, 1000.0], y = [0.0, 30.0],"))
+    scene = load_scene(str(path), "mac", ["numerics.dx=10.0", "output.grid_dx=5.0"])
+    assert infer(scene) == "steady_flow"
+    paths = run_to_files(scene, str(tmp_path / "run"), progress=False)
+    (r,) = run_metrics(paths["summary"].parent, scene).values()
+    assert r["exact"] == "steady_flow"
+    assert r["l1_h"] < 6e-3 and r["l1_u"] < 6e-3, (r["l1_h"], r["l1_u"])
+    assert r["linf_v"] < 1e-10

@@ -1,4 +1,5 @@
-"""Steady gradually varied flow in a channel (``steady_flow``, a line): the steady state of a
+"""Steady gradually varied flow in a channel (``steady_flow``, a line or a channel in the
+plane): the steady state of a
 constant unit discharge q over the scene's own bed b(x) with its Manning roughness n(x) --
 the backwater curve of hydraulic engineering, and the exact steady solution of the
 shallow-water equations with friction (MacDonald et al. 1997; SWASHES 3.1.4).
@@ -25,7 +26,10 @@ judged in the mirror image x -> x_min + x_max - x; ``q`` is the discharge's size
 fields: h_c,
 froude_min, froude_max (of the exact state), l1_h, l2_h, linf_h, l1_u, l2_u, linf_u on the
 grid over the reach (``margin`` clear of each end, default 0), l1_h_domain_mean,
-q_uniformity (max |h u / q - 1| at the particles in the reach).
+q_uniformity (max |h u / q - 1| at the particles in the reach). In the plane (a channel
+whose state, bed and roughness vary along x only, open sections across it at both ends,
+no walls inside) every row of the grid is judged against the line's solution, and
+linf_v is the largest cross-channel velocity on the grid.
 """
 from __future__ import annotations
 
@@ -35,7 +39,7 @@ from typing import Literal, Optional
 import numpy as np
 from pydantic import Field
 
-from .detect import facts
+from .detect import facts, spans_channel
 from .judge_plane import _num, _pos, constant
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 
@@ -171,6 +175,7 @@ class SteadyFlow(ExactSolution):
 
     name = "steady_flow"
     title = "steady gradually varied flow (backwater curve)"
+    dims = (1, 2)
     Params = SteadyFlowParams
     report = ReportSpec(
         tables=(Table("Against the steady gradually varied flow",
@@ -223,13 +228,17 @@ class SteadyFlow(ExactSolution):
                 "g": lambda: float(scene.physics.g)}
 
     def detect(self, scene):
-        """A line between an inflow and an outflow, with friction somewhere."""
+        """A channel between an inflow and an outflow, with friction somewhere (in the
+        plane: its state varying along x only, no walls inside)."""
         f = facts(scene)
-        return (getattr(scene, "ndim", 1) == 1 and not f.frictionless and not f.releases
+        return (not f.frictionless and not f.releases and not f.walls_inside
+                and spans_channel(scene)
                 and {scene.domain.left, scene.domain.right} == {"inflow", "outflow"})
 
     def resolve(self, scene, given=None):
         p = super().resolve(scene, given)
+        if getattr(scene, "ndim", 1) == 2:
+            self._across_uniform(scene)
         end = p.h_out if p.branch == "subcritical" else p.h_in
         if end is None:
             raise ParameterError("h_out" if p.branch == "subcritical" else "h_in",
@@ -244,6 +253,19 @@ class SteadyFlow(ExactSolution):
             raise ParameterError("branch", str(exc), self.name) from None
         return p
 
+    def _across_uniform(self, scene):
+        """In the plane: the bed and the roughness must not vary across the channel."""
+        from ..scenario import bed_elevation, manning_n
+
+        x = np.linspace(*(float(v) for v in scene.domain.x), 129)
+        ys = np.linspace(*(float(v) for v in scene.domain.y), 5)
+        for fn, what in ((bed_elevation, "bed"), (manning_n, "roughness")):
+            rows = [np.asarray(fn(scene, x, np.full_like(x, y)), float) * np.ones_like(x)
+                    for y in ys]
+            if np.ptp(np.array(rows), axis=0).max() > 1e-9 * max(1.0, np.abs(rows).max()):
+                raise ParameterError("branch", f"the {what} varies across the channel (y): the "
+                                     "steady flow judged is the line's", self.name)
+
     def _profile(self, p, x):
         """The exact depth at x (the integration made once per scene and parameters)."""
         from ..scenario import bed_elevation, manning_n
@@ -254,8 +276,13 @@ class SteadyFlow(ExactSolution):
         cache = getattr(self, "_solutions", None)
         mirror = (lambda xx: p.x_min + p.x_max - xx) if p.direction == -1 else (lambda xx: xx)
         if cache is None or cache[0] != key:
+            y_mid = None if getattr(scene, "ndim", 1) == 1 else 0.5 * sum(map(float, scene.domain.y))
+
             def field(fn):         # along the flow: a flow towards -x in its mirror image
-                return lambda xx: np.asarray(fn(scene, mirror(xx)), float) * np.ones_like(xx)
+                def at(xx):
+                    yy = None if y_mid is None else np.full_like(xx, y_mid)
+                    return np.asarray(fn(scene, mirror(xx), yy), float) * np.ones_like(xx)
+                return at
 
             self._solutions = cache = (key, steady_solution(
                 field(bed_elevation), field(manning_n), p.q, p.g, p.branch, end, p.x_min,
@@ -276,9 +303,15 @@ class SteadyFlow(ExactSolution):
         fr = np.abs(ue) / np.sqrt(p.g * he)
         rec.update(branch=p.branch, h_c=(p.q * p.q / p.g) ** (1.0 / 3.0),
                    froude_min=float(fr[reach].min()), froude_max=float(fr[reach].max()))
-        put(rec, "h", _norms(run.grid["h"][i], he, reach))
+        hg_all = np.asarray(run.grid["h"][i], float)
+        if hg_all.ndim == 2:        # the plane: every row of the grid against the line's
+            he, ue, reach = (np.broadcast_to(a, hg_all.shape) for a in (he, ue, reach))
+            vg = np.asarray(run.grid["v"][i], float)
+            rec["linf_v"] = float(np.nanmax(np.abs(vg[reach]))) if np.isfinite(vg).any() \
+                else math.nan
+        put(rec, "h", _norms(hg_all, he, reach))
         put(rec, "u", _norms(run.grid["u"][i], ue, reach))
-        hg = np.nan_to_num(np.asarray(run.grid["h"][i], float))
+        hg = np.nan_to_num(hg_all)
         rec["l1_h_domain_mean"] = float(np.mean(np.abs(hg - he)[reach]))
         xp = run.particles["x"][:, i]
         ok = np.isfinite(xp) & (xp >= p.x_min + p.margin) & (xp <= p.x_max - p.margin)
