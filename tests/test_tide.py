@@ -16,6 +16,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 
 from pipeline.compare import load_run
 from pipeline.runner import run_to_files
@@ -33,19 +34,24 @@ def _wall_level(t):
     return 2.0 * s
 
 
-def test_tide_in_and_out_of_a_closed_basin(tmp_path):
-    times = [300.0 * k for k in range(1, 25)]
+def _scene(tmp_path, wall, times):
+    """The basin with its wall on the ``wall`` side and the tide at the other end."""
+    tide = "right" if wall == "left" else "left"
     (tmp_path / "tide.toml").write_text(f'''title = "tide"
 description = "a tide into a closed basin through an outflow section"
 [[case]]
 name = "tide"
-domain = {{x = [0.0, {L}], left = "wall", right = "outflow"}}
+domain = {{x = [0.0, {L}], {wall} = "wall", {tide} = "outflow"}}
 water = [{{x = [0.0, {L}], depth = {H}}}]
-boundary.right = {{depth = "{H} + {A} * sin(2 * 3.141592653589793 * t / {T})"}}
+boundary.{tide} = {{depth = "{H} + {A} * sin(2 * 3.141592653589793 * t / {T})"}}
 numerics.dx = 5.0
 output.times = {times}
 ''')
-    scene = load_scene(str(tmp_path / "tide.toml"), "tide")
+    return load_scene(str(tmp_path / "tide.toml"), "tide")
+
+
+def test_tide_in_and_out_of_a_closed_basin(tmp_path):
+    scene = _scene(tmp_path, "left", [300.0 * k for k in range(1, 25)])
     paths = run_to_files(scene, str(tmp_path), progress=False)
     run = load_run(paths["summary"].parent)
     exact = np.array([_wall_level(t) for t in run.times])
@@ -58,3 +64,20 @@ output.times = {times}
     assert np.allclose(vol - vol[0], net, rtol=0, atol=1e-9 * vol[0])
     # the basin filled and emptied twice: its volume swung both ways
     assert (vol - vol[0]).max() > 100.0 and (vol - vol[0]).min() < -100.0
+
+
+def test_tide_judged_by_its_registered_solution(tmp_path):
+    """``exact = "tidal_basin"`` (inferred: still water, a wall and a tidal outflow) gives the
+    same wall level as the formula above, and the run's largest error over the whole basin
+    within the same bound."""
+    from pipeline.compare import run_metrics
+    from pipeline.exact.registry import infer
+
+    scene = _scene(tmp_path, "right", [900.0 * k for k in range(1, 9)])   # the wall on the right
+    assert infer(scene) == "tidal_basin"
+    paths = run_to_files(scene, str(tmp_path), progress=False)
+    recs = run_metrics(paths["summary"].parent, scene)
+    for t, r in recs.items():
+        assert r["exact"] == "tidal_basin"
+        assert r["eta_wall_exact"] == pytest.approx(_wall_level(t), abs=1e-12)
+        assert r["eta_err_rel"] <= 0.2, (t, r["eta_err_rel"])

@@ -185,7 +185,7 @@ def _load() -> None:
     from . import judge_plane, judge_normal, judge_backwater, judge_disk  # noqa: F401
     from . import judge_invariants  # noqa: F401
     from . import judge_stoker2d, judge_reference, judge_riemann  # noqa: F401
-    from . import judge_thacker_curved, judge_oblique, judge_profile  # noqa: F401
+    from . import judge_thacker_curved, judge_oblique, judge_profile, judge_tide  # noqa: F401
     from . import judge_spill  # noqa: F401
 
 
