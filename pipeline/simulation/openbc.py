@@ -6,8 +6,9 @@ They move with the boundary state; one that crosses into the domain becomes a fl
 particle and a new buffer particle is spawned behind the zone (at an outflow whose flow has
 turned inwards, as a tide makes it, only where the buffer's row no longer fills the zone:
 ``OpenBoundaries._refill``); a fluid particle that crosses an outflow section joins its
-buffer (it is removed from the fluid) and is deleted once past the zone. Storage keeps its capacity: deleted particles are marked
-inactive (mass 0) and compacted away when they pile up.
+buffer (it is removed from the fluid) and is deleted once past the zone. Storage keeps its
+capacity: deleted particles are marked inactive (mass 0) and compacted away when they pile
+up.
 
 With w the velocity along the section's inward normal and c = sqrt(g d):
 - subcritical inflow, w_B imposed:  sqrt(d_B) = sqrt(d_I) + (w_B - w_I) / (2 sqrt(g))
