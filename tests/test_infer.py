@@ -73,3 +73,18 @@ def test_a_run_naming_none_is_judged_by_the_inferred_solution(tmp_path):
     rec = run_metrics(paths["summary"].parent, scene)[5.0]
     assert rec["exact"] == "stoker"
     assert abs(rec["h_m_rel_err"]) < 0.01      # judged: the middle depth of Stoker's state
+
+
+def test_inference_order_does_not_depend_on_import_order():
+    """A module of the general solution imported first (as a test of it does) must not put
+    it before the special ones: the top hat stays the top hat."""
+    import subprocess
+    import sys
+
+    code = ("import pipeline.exact.judge_profile, pipeline.exact.judge_tide\n"
+            "from pipeline.scenario import load_scene\n"
+            "from pipeline.exact.registry import infer\n"
+            "print(infer(load_scene('scenarios/case1_tophat.toml', 'tophat')))\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                         text=True, check=True).stdout.strip()
+    assert out == "tophat"

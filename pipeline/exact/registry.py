@@ -179,20 +179,36 @@ def register(cls):
     return cls
 
 
+#: the modules that register the shipped solutions, in the order ``infer`` tries them (the
+#: special cases before the general: the top hat before any tracer profile, normal flow
+#: before any steady flow), whatever order they were imported in
+MODULES = ("judge_advection", "judge_dambreak", "judge_steady", "judge_sloshing", "judge_plane",
+           "judge_normal", "judge_backwater", "judge_disk", "judge_invariants",
+           "judge_stoker2d", "judge_reference", "judge_riemann", "judge_thacker_curved",
+           "judge_oblique", "judge_profile", "judge_tide", "judge_spill")
+
+
 def _load() -> None:
     """Import the modules that register the shipped solutions (idempotent)."""
-    from . import judge_advection, judge_dambreak, judge_steady, judge_sloshing  # noqa: F401
-    from . import judge_plane, judge_normal, judge_backwater, judge_disk  # noqa: F401
-    from . import judge_invariants  # noqa: F401
-    from . import judge_stoker2d, judge_reference, judge_riemann  # noqa: F401
-    from . import judge_thacker_curved, judge_oblique, judge_profile, judge_tide  # noqa: F401
-    from . import judge_spill  # noqa: F401
+    from importlib import import_module
+
+    for m in MODULES:
+        import_module(f"{__package__}.{m}")
+
+
+def _in_order() -> list:
+    """(name, solution) in the order of :data:`MODULES` (then of registration), any other
+    registered solution after them."""
+    rank = {m: k for k, m in enumerate(MODULES)}
+    items = list(REGISTRY.items())
+    return sorted(items, key=lambda kv: (rank.get(type(kv[1]).__module__.rsplit(".", 1)[-1],
+                                                  len(MODULES)), items.index(kv)))
 
 
 def names() -> tuple:
-    """The registered names, in registration order."""
+    """The registered names, in the order of :data:`MODULES` (whatever the import order)."""
     _load()
-    return tuple(REGISTRY)
+    return tuple(k for k, _ in _in_order())
 
 
 def get(name: str) -> ExactSolution:
@@ -220,7 +236,7 @@ def infer(scene) -> Optional[str]:
     _load()
     dims = getattr(scene, "ndim", 1)
     for fallback in (False, True):
-        for name, sol in REGISTRY.items():
+        for name, sol in _in_order():
             if dims not in sol.dims or sol.fallback != fallback:
                 continue
             try:
