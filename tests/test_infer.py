@@ -88,3 +88,20 @@ def test_inference_order_does_not_depend_on_import_order():
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                          text=True, check=True).stdout.strip()
     assert out == "tophat"
+
+
+def test_a_dam_across_a_channel_along_y_is_named_as_such(tmp_path):
+    """The centre-line judges take a channel along x: a channel along y is not inferred, and
+    naming one of them says why (before: 'no dam')."""
+    from pipeline.exact.registry import ParameterError, get
+
+    path = tmp_path / "y.toml"
+    path.write_text('title = "t"\ndescription = "d"\n[[case]]\nname = "c"\n'
+                    'domain = {x = [0.0, 1.0], y = [0.0, 6.0]}\n'
+                    'water = [{x = [0.0, 1.0], y = [0.0, 2.0], depth = 0.5}, '
+                    '{x = [0.0, 1.0], y = [2.0, 6.0], depth = 0.1}]\n'
+                    'numerics.dx = 0.05\noutput.times = [0.5]\n')
+    scene = load_scene(str(path), "c")
+    assert infer(scene) is None
+    with pytest.raises(ParameterError, match="the channel runs along y"):
+        get("stoker_2d").resolve(scene)

@@ -65,7 +65,15 @@ def dambreak_parameters(scene) -> dict:
     eps = 1e-7 * max(b - a, 1.0)
     ends = sorted({float(e) for w in scene.water for e in w.x if a + eps < float(e) < b - eps})
     if not ends:
-        raise ValueError(f"case {scene.name!r}: no dam (no water region ends inside the domain)")
+        across = ""
+        if getattr(scene, "ndim", 1) == 2:
+            ya, yb = (float(v) for v in scene.domain.y)
+            if any(w.y is not None and (ya < float(w.y[0]) or float(w.y[1]) < yb)
+                   for w in scene.water):
+                across = ("; its water regions end along y: the channel runs along y, and the "
+                          "dam-break judges take a channel along x (turn the scene, x <-> y)")
+        raise ValueError(f"case {scene.name!r}: no dam (no water region ends inside the "
+                         f"domain along x){across}")
     xs = np.array(ends)
     (hl, ul, _), (hr, ur, _) = initial_water(scene, xs - eps), initial_water(scene, xs + eps)
     hmax = max(float(np.max(hl)), float(np.max(hr)), 1e-300)
