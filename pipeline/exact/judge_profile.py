@@ -9,15 +9,17 @@ with G the Gaussian of standard deviation sigma (per axis) and bg the background
 initial profile is the scene's own (``[case.tracer.NAME]``: formulas, regions, any mix),
 sampled on nodes ``1 / resolution`` of a particle spacing apart and taken as their linear
 (on a line) or bilinear (in the plane, a tensor grid) interpolant. The convolution of that
-interpolant with G is exact (in the plane on the nodes, then interpolated bilinearly): the
-hat function of half-width s centred on a node becomes
+interpolant with G is exact on the node lattice (on a line by an FFT convolution, in the
+plane by separable weights), then interpolated linearly (bilinearly) between: the hat
+function of half-width s centred on a node becomes
 
     H(a) = [R(a + s) - 2 R(a) + R(a - s)] / s,   R(a) = a Phi(a / sigma) + sigma phi(a / sigma)
 
 (R the Gaussian-smoothed ramp max(a, 0); Phi, phi the standard normal's distribution and
 density), and in the plane a node's weight is H(x) H(y). So the reference is exact for
-piecewise-linear profiles and within O(s^2 C'') of a smooth one (a Gaussian pulse of width
-sigma0 = 50 m: 2e-5 of its peak at s = 0.625 m on a line, 6e-4 at s = 2.5 m in the plane);
+piecewise-linear profiles on the lattice and within O(s^2 C'') of a smooth one between (a
+Gaussian pulse of width sigma0 = 50 m: 2e-5 of its peak at s = 0.625 m on a line, 6e-4 at
+s = 2.5 m in the plane);
 the top hat's jumps are smeared over s (``tophat`` judges it in closed form). With Du = 0
 the reference is the scene's profile itself at x - u t (exact; the background where that
 lies outside the box).
@@ -91,23 +93,56 @@ def _weights(targets, nodes, s, sigma, chunk=2000):
     return out
 
 
-def advected_profile(nodes, c0, bg, shift, sigma, x, y=None, grid=None):
+def _line_field(nodes, dev, shift, sigma, x):
+    """sum_k dev_k H(x - shift - xi_k) on a line: exact on the node lattice (shifted), by an
+    FFT convolution with the smoothed hat sampled there, then linear between its points (so
+    memory and time grow with the nodes, not with nodes x targets)."""
+    from scipy.signal import fftconvolve
+
+    s = float(nodes[1] - nodes[0])
+    if sigma == 0.0:
+        return np.interp(x - shift, nodes, dev, left=0.0, right=0.0)
+    R = int(math.ceil((s + SPREAD * sigma) / s))
+    h = smoothed_hat(np.arange(-R, R + 1) * s, s, sigma)
+    full = fftconvolve(dev, h)
+    pos = float(nodes[0]) + shift + (np.arange(full.size) - R) * s
+    return np.interp(x, pos, full, left=0.0, right=0.0)
+
+
+def _axis_weights(targets, nodes, sigma, images):
+    """(targets x nodes) smoothed-hat weights along one axis of the plane, with ``images``
+    mirror images of the nodes about each end folded back onto them (the even extension of
+    the profile: a wall at each end; the end nodes, their own images, counted once)."""
+    s = float(nodes[1] - nodes[0])
+    w = _weights(targets, nodes, s, sigma)
+    if images:
+        lo, period = float(nodes[0]), 2.0 * float(nodes[-1] - nodes[0])
+        inner = np.ones(nodes.size, bool)
+        inner[[0, -1]] = False
+        for m in range(-images, images + 1):
+            if m:
+                w += _weights(targets, nodes + m * period, s, sigma)
+            w[:, inner] += _weights(targets, (2.0 * lo - nodes + m * period)[inner], s, sigma)
+    return w
+
+
+def advected_profile(nodes, c0, bg, shift, sigma, x, y=None, grid=None, images=(0, 0)):
     """C at (x[, y]) from the profile ``c0`` on ``nodes`` (a line: one array; the plane: a
     pair (xn, yn) with c0[yn, xn]), carried by ``shift`` (a number or (sx, sy)) and spread
-    by ``sigma``; the background ``bg`` beyond the nodes. In the plane the field is made
-    exactly on the axes ``grid`` (default: the nodes; separable weights) and interpolated
-    bilinearly to (x, y)."""
+    by ``sigma``; the background ``bg`` beyond the nodes. On a line the nodes may come
+    mirrored already (:func:`mirrored`); in the plane ``images`` (per axis) folds mirror
+    images in, and the field is made exactly on the axes ``grid`` (default: the nodes;
+    separable weights) and interpolated bilinearly to (x, y)."""
     x = np.asarray(x, float)
     if y is None:
-        s = float(nodes[1] - nodes[0])
-        w = _weights((x - shift).ravel(), np.asarray(nodes, float), s, sigma)
-        return (bg + w @ (np.asarray(c0, float) - bg)).reshape(x.shape)
+        dev = np.asarray(c0, float) - bg
+        return bg + _line_field(np.asarray(nodes, float), dev, shift, sigma, x.ravel()).reshape(x.shape)
     from scipy.interpolate import RegularGridInterpolator
 
     xn, yn = (np.asarray(v, float) for v in nodes)
     xg, yg = (xn, yn) if grid is None else (np.asarray(v, float) for v in grid)
-    wx = _weights(xg - shift[0], xn, float(xn[1] - xn[0]), sigma)
-    wy = _weights(yg - shift[1], yn, float(yn[1] - yn[0]), sigma)
+    wx = _axis_weights(xg - shift[0], xn, sigma, images[0])
+    wy = _axis_weights(yg - shift[1], yn, sigma, images[1])
     field = wy @ (np.asarray(c0, float) - bg) @ wx.T
     y = np.broadcast_to(np.asarray(y, float), x.shape)
     f = RegularGridInterpolator((yg, xg), field, bounds_error=False, fill_value=0.0)
@@ -290,14 +325,9 @@ class AdvectionDiffusion(ExactSolution):
             if shut[0]:
                 nodes, c0 = mirrored(nodes, c0, self._images(nodes, sigma))
             return advected_profile(nodes, c0, p.background, p.u * t, sigma, x)
-        grid = nodes
-        (xn, yn) = nodes
-        if shut[0]:
-            xn, c0 = mirrored(xn, c0, self._images(xn, sigma), axis=1)
-        if shut[1]:
-            yn, c0 = mirrored(yn, c0, self._images(yn, sigma), axis=0)
-        return advected_profile((xn, yn), c0, p.background, (p.u * t, p.v * t), sigma, x, y,
-                                grid=grid)
+        images = tuple(self._images(n, sigma) if closed else 0 for n, closed in zip(nodes, shut))
+        return advected_profile(nodes, c0, p.background, (p.u * t, p.v * t), sigma, x, y,
+                                images=images)
 
     @staticmethod
     def _images(nodes, sigma) -> int:
