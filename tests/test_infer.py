@@ -90,18 +90,21 @@ def test_inference_order_does_not_depend_on_import_order():
     assert out == "tophat"
 
 
-def test_a_dam_across_a_channel_along_y_is_named_as_such(tmp_path):
-    """The centre-line judges take a channel along x: a channel along y is not inferred, and
-    naming one of them says why (before: 'no dam')."""
+def test_a_dam_across_a_channel_along_y(tmp_path):
+    """A channel along y is judged in its transposed frame (tests/test_channel_along_y.py);
+    one that cannot be turned (walls inside the box) says so."""
     from pipeline.exact.registry import ParameterError, get
 
     path = tmp_path / "y.toml"
-    path.write_text('title = "t"\ndescription = "d"\n[[case]]\nname = "c"\n'
-                    'domain = {x = [0.0, 1.0], y = [0.0, 6.0]}\n'
-                    'water = [{x = [0.0, 1.0], y = [0.0, 2.0], depth = 0.5}, '
-                    '{x = [0.0, 1.0], y = [2.0, 6.0], depth = 0.1}]\n'
-                    'numerics.dx = 0.05\noutput.times = [0.5]\n')
-    scene = load_scene(str(path), "c")
+    body = ('domain = {x = [0.0, 1.0], y = [0.0, 6.0]}\n'
+            'water = [{x = [0.0, 1.0], y = [0.0, 2.0], depth = 0.5}, '
+            '{x = [0.0, 1.0], y = [2.0, 6.0], depth = 0.1}]\n'
+            'numerics.dx = 0.05\noutput.times = [0.5]\n')
+    island = 'walls = [{polygon = [[0.4, 4.0], [0.6, 4.0], [0.6, 4.2], [0.4, 4.2]]}]\n'
+    path.write_text(f'title = "t"\ndescription = "d"\n[[case]]\nname = "c"\n{body}'
+                    f'[[case]]\nname = "island"\n{body}{island}')
+    assert infer(load_scene(str(path), "c")) == "stoker_2d"
+    scene = load_scene(str(path), "island")
     assert infer(scene) is None
-    with pytest.raises(ParameterError, match="the channel runs along y"):
+    with pytest.raises(ParameterError, match="a channel along y is judged only"):
         get("stoker_2d").resolve(scene)

@@ -38,6 +38,7 @@ from .mirror import mirrored_run, unmirror_positions
 from .judge_dambreak import FRONT_THRESHOLD, put_tracer_norms
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 from .registry import shared_getters
+from .transpose import AlongEitherAxis
 
 __all__ = ["Ritter2D", "plane_y", "constant", "column_parameters", "ritter_2d_valid_until"]
 #: half width of the band of particles taken as "on the centre line", in dx
@@ -127,6 +128,8 @@ class Ritter2DParams(Parameters):
     t_valid: Optional[float] = _pos()
     #: +1: the column lies at x < x0 and runs towards +x; -1: at x > x0, towards -x
     direction: Optional[Literal[1, -1]] = None
+    #: the channel's axis: "y" judged in the transposed frame (``exact.transpose``)
+    axis: Optional[Literal["x", "y"]] = None
 
 
 def _centre(scene, name):
@@ -135,7 +138,7 @@ def _centre(scene, name):
 
 
 @register
-class Ritter2D(ExactSolution):
+class Ritter2D(AlongEitherAxis, ExactSolution):
     """Rectangular dam break over a dry bed: Ritter along the centre line, until waves
     reflected from the walls (or sent in from a narrower column's edges) arrive."""
 
@@ -176,7 +179,7 @@ class Ritter2D(ExactSolution):
         return col | {"g": lambda: float(scene.physics.g), "y_min": y(0), "y_max": y(1),
                       "y_centre": lambda: _centre(scene, self.name)}
 
-    def detect(self, scene):
+    def detect_along_x(self, scene):
         if getattr(scene, "ndim", 1) != 2 or any(r.velocity != 0.0 for r in scene.water):
             return False
         c = column_parameters(scene, self.name)
@@ -193,7 +196,7 @@ class Ritter2D(ExactSolution):
             c = np.where(h > 0.0, (p.C_left or {}).get(tracer, math.nan), np.nan)
         return h, s * u, c
 
-    def metrics(self, rec, run, i, t, p):
+    def metrics_along_x(self, rec, run, i, t, p):
         """Judged in the frame where the column runs towards +x (``exact.mirror``): a
         left-running column's run is mirrored about x0, its positions mapped back."""
         if p.direction != -1:

@@ -16,7 +16,7 @@ on the centre line: 0 by symmetry). ``riemann_2d`` does the same with the line's
 from __future__ import annotations
 
 import math
-from typing import Optional
+from typing import Literal, Optional
 
 import numpy as np
 from pydantic import Field
@@ -28,6 +28,7 @@ from .judge_plane import CENTRE_BAND_DX, _centre
 from .judge_riemann import Riemann, RiemannParams
 from .mirror import runs_left, swapped
 from .registry import ReportSpec, Table, register
+from .transpose import AlongEitherAxis
 
 __all__ = ["Stoker2D", "Riemann2D", "centre_line_run", "stoker_2d_valid_until"]
 
@@ -57,6 +58,8 @@ class Stoker2DParams(StokerParams):
     x_end: Optional[float] = Field(default=None, allow_inf_nan=False)
     y_centre: Optional[float] = Field(default=None, allow_inf_nan=False)
     t_valid: Optional[float] = Field(default=None, gt=0, allow_inf_nan=False)
+    #: the channel's axis: "y" judged in the transposed frame (``exact.transpose``)
+    axis: Optional[Literal["x", "y"]] = None
 
 
 def stoker_2d_valid_until(p) -> float:
@@ -82,7 +85,7 @@ class _OnCentreLine:
 
 
 @register
-class Stoker2D(_OnCentreLine, Stoker):
+class Stoker2D(AlongEitherAxis, _OnCentreLine, Stoker):
     """Wet-bed dam break across a 2D channel: Stoker along the centre line."""
 
     name = "stoker_2d"
@@ -106,20 +109,20 @@ class Stoker2D(_OnCentreLine, Stoker):
                    y_centre=lambda: _centre(scene, self.name))
         return out
 
-    def detect(self, scene):
+    def detect_along_x(self, scene):
         """Water at rest across a 2D channel, both sides of the dam wet (dry: ritter_2d)."""
         if getattr(scene, "ndim", 1) != 2 or not at_rest_states(scene):
             return False
         p = dambreak_parameters(scene)
         return p["h_left"] > 0.0 and p["h_right"] > 0.0 and p["h_left"] != p["h_right"]
 
-    def metrics(self, rec, run, i, t, p):
+    def metrics_along_x(self, rec, run, i, t, p):
         from ..compare.fields2d import centre_line
 
         yc = p.y_centre
         t_valid = stoker_2d_valid_until(p)
         valid = t <= t_valid * (1 + 1e-12)
-        super().metrics(rec, self._line(run, p, rec["dx"]), i, t, p)
+        Stoker.metrics(self, rec, self._line(run, p, rec["dx"]), i, t, p)   # the line's
         rec.update(y_centre=yc, t_valid=t_valid, exact_valid=valid)
         vg = run.grid.get("v")
         rec["linf_v_centre"] = float(np.nanmax(np.abs(centre_line(vg[i], run.grid["y"], yc)))) \
@@ -132,10 +135,11 @@ class Stoker2D(_OnCentreLine, Stoker):
 
 class Riemann2DParams(RiemannParams):
     y_centre: Optional[float] = Field(default=None, allow_inf_nan=False)
+    axis: Optional[Literal["x", "y"]] = None
 
 
 @register
-class Riemann2D(_OnCentreLine, Riemann):
+class Riemann2D(AlongEitherAxis, _OnCentreLine, Riemann):
     """Any Riemann problem across a 2D channel (moving states): the line's ``riemann``
     judge on the centre line, as ``stoker_2d`` does for Stoker's, with its validity time
     (``judge_riemann.riemann_valid_until``: the domain's ends)."""
@@ -150,6 +154,9 @@ class Riemann2D(_OnCentreLine, Riemann):
         out["y_centre"] = lambda: _centre(scene, self.name)
         return out
 
-    def metrics(self, rec, run, i, t, p):
-        super().metrics(rec, self._line(run, p, rec["dx"]), i, t, p)
+    def detect_along_x(self, scene):
+        return Riemann.detect(self, scene)
+
+    def metrics_along_x(self, rec, run, i, t, p):
+        Riemann.metrics(self, rec, self._line(run, p, rec["dx"]), i, t, p)
         rec["y_centre"] = p.y_centre

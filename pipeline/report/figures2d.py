@@ -88,6 +88,11 @@ def centreline_figure(run_dir, t: float, exact, record, path, title: str = "",
     if sol is not None:
         params = sol.resolve(run.scene(), {k: v for k, v in (given or {}).items()
                                            if k in sol.Params.model_fields})
+    along_y = getattr(params, "axis", None) == "y"
+    if along_y:                 # a channel along y: drawn in its transposed frame
+        from ..exact.transpose import transposed_run
+
+        run = transposed_run(run, params.scene)
     yc = _line_y(params, run)
     xg, yg = run.grid["x"], run.grid["y"]
     xe = np.linspace(xg[0], xg[-1], max(2001, xg.size))
@@ -115,12 +120,12 @@ def centreline_figure(run_dir, t: float, exact, record, path, title: str = "",
         r = ref.get(var)
         if r is not None and np.isfinite(r).any():
             ax.plot(xe, r, "-", color="k", lw=1.0, label=f"exact ({sol.describe()})")
-        ax.set_ylabel(_label(var))
+        ax.set_ylabel(_label("v" if along_y and var == "u" else var))
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=8)
-    axes[-1].set_xlabel(f"x (m), along y = {yc:g} m")
+    axes[-1].set_xlabel(f"y (m), along x = {yc:g} m" if along_y else f"x (m), along y = {yc:g} m")
     overlay_positions(axes, spec, record)
-    lab = f"t = {t:g} s, centre line y = {yc:g} m"
+    lab = f"t = {t:g} s, centre line {'x' if along_y else 'y'} = {yc:g} m"
     fig.suptitle(f"{title} — {lab}" if title else lab)
     fig.tight_layout()
     return save(fig, path)
