@@ -89,3 +89,28 @@ def test_steady_flow_over_the_bump_judged(tmp_path, case, regime):
     assert r["l1_h"] < 1e-3, r["l1_h"]
     assert r["q_uniformity"] < 0.02, r["q_uniformity"]
     assert np.isnan(r["jump_exact"])
+
+
+def test_a_bump_channel_in_the_plane_is_judged_as_the_steady_flow(tmp_path):
+    """The bump judge is the line's; a 2D channel over the same bump (SWASHES 3.1.1's
+    subcritical flow) is recognised as the steady gradually varied flow, whose frictionless
+    head is the same Bernoulli solution (to round-off)."""
+    from pipeline.exact.registry import get, infer
+
+    (tmp_path / "b.toml").write_text('''title = "t"
+description = "a 2D channel over the bump"
+[[case]]
+name = "c"
+domain = {x = [0.0, 25.0], y = [0.0, 0.5], left = "inflow", right = "outflow"}
+bed.elevation = "where((x > 8) & (x < 12), 0.2 - 0.05 * (x - 10)**2, 0.0)"
+water = [{x = [0.0, 25.0], surface = 2.0, velocity = 0.0}]
+boundary.left = {discharge = 4.42}
+boundary.right = {depth = 2.0}
+numerics.dx = 0.1
+output.times = [50.0]
+''')
+    scene = load_scene(str(tmp_path / "b.toml"), "c")
+    assert infer(scene) == "steady_flow"
+    sol = get("steady_flow")
+    h = sol.profiles(sol.resolve(scene), X, 0.0)[0]
+    assert np.max(np.abs(h - goutal_maurel(X, q=4.42, h_out=2.0)[0])) < 1e-12

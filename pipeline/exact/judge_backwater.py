@@ -228,11 +228,12 @@ class SteadyFlow(ExactSolution):
                 "g": lambda: float(scene.physics.g)}
 
     def detect(self, scene):
-        """A channel between an inflow and an outflow, with friction somewhere (in the
-        plane: its state varying along x only, no walls inside)."""
+        """A channel between an inflow and an outflow (in the plane: its state varying along
+        x only, no walls inside). Tried after ``bump`` and ``normal_flow`` (registry.MODULES):
+        on a line a frictionless channel over relief is the bump's, transcritical included;
+        here any flow that stays on one branch, with friction or without (a 2D bump)."""
         f = facts(scene)
-        return (not f.frictionless and not f.releases and not f.walls_inside
-                and spans_channel(scene)
+        return (not f.releases and not f.walls_inside and spans_channel(scene)
                 and {scene.domain.left, scene.domain.right} == {"inflow", "outflow"})
 
     def resolve(self, scene, given=None):
