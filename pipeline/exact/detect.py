@@ -6,6 +6,7 @@ first guess, and :func:`registry.infer` still resolves the solution's parameters
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 
 __all__ = ["facts", "Facts"]
@@ -18,7 +19,6 @@ TOL = 1e-9
 class Facts:
     flat: bool              # bed level everywhere
     frictionless: bool      # Manning n = 0 everywhere
-    wet_everywhere: bool    # water over every sample
     at_rest: bool           # no initial velocity
     uniform: bool           # depth and velocity the same over every sample (all wet)
     level: bool             # the free surface level over the wet samples, no dry bed below it
@@ -63,7 +63,7 @@ def facts(scene) -> Facts:
     varying = tuple(k for k in scene.tracer_names if not _same(initial_tracer(scene, k, x, y)))
     ends = (scene.domain.left, scene.domain.right)
     return Facts(flat=_same(bed), frictionless=bool(np.all(n == 0.0)),
-                 wet_everywhere=bool(wet.all()), at_rest=bool(np.all(speed == 0.0)),
+                 at_rest=bool(np.all(speed == 0.0)),
                  uniform=uniform, level=level,
                  open=any(e in ("inflow", "outflow") for e in ends),
                  walls_inside=bool(getattr(scene, "walls", ())),
