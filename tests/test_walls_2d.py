@@ -336,3 +336,26 @@ def test_scenes_without_walls_keep_their_keys():
     scene = _scene()
     assert "walls" not in scene.params()
     assert "walls" in _basin_in_a_larger_box().params()
+
+
+def test_walls_off_the_lattice_lines_are_noted(tmp_path):
+    """A wall segment off the particle lattice's lines gets a note in run.json's initial
+    warnings (its particles start too deep; relax_time suggested for still water); walls on
+    the lines (the island of island_2d.toml) get none."""
+    from pipeline.simulation.model import build_model
+
+    (tmp_path / "rot.toml").write_text('''title = "t"
+description = "still water in a rectangle turned 30 degrees"
+[[case]]
+name = "c"
+domain = {x = [0.0, 10.0], y = [0.0, 10.0]}
+walls = [{polygon = [[3.0, 1.0], [8.196, 4.0], [6.196, 7.464], [1.0, 4.464]], fluid = "inside"}]
+water = [{x = [0.0, 10.0], depth = 0.5}]
+numerics.dx = 0.1
+output.times = [1.0]
+''')
+    notes = [w for w in build_model(load_scene(str(tmp_path / "rot.toml"), "c")).warnings
+             if w.startswith("walls:")]
+    assert len(notes) == 1 and "relax_time" in notes[0]
+    island = build_model(load_scene("scenarios/island_2d.toml", "square"))
+    assert not [w for w in island.warnings if w.startswith("walls:")]

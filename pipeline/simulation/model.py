@@ -32,7 +32,7 @@ from .diffusion import Diffusion, explicit_step_note
 from .initial import bed_elevation, initial_tracer, initial_water, interior_reference_density
 from .initial import tracer_mass_lost
 from .particles import Particles
-from .walls import fluid_mask, scene_walls
+from .walls import fluid_mask, off_lattice_note, scene_walls
 
 TERM_DENSITY = "density_summation_variable_h"
 TERM_PRESSURE = "pressure_variational"
@@ -411,9 +411,10 @@ def build_model(scene):
     b0 = bed_elevation(scene, xl[wet], None if yl is None else yl[wet])
     model.rho0_from_lattice = interior_reference_density(model, d0, np.broadcast_to(b0, d0.shape))
     model.speed_scale = speed_scale(model)
-    note = explicit_step_note(model, float(num.cfl))
-    if note:
-        model.warnings.append(note)
+    for note in (explicit_step_note(model, float(num.cfl)),
+                 off_lattice_note(scene, dx, not np.any(vel[wet]))):
+        if note:
+            model.warnings.append(note)
     return model
 
 

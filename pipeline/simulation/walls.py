@@ -295,3 +295,32 @@ def scene_walls(scene):
     if scene.ndim == 1:
         return ChannelWalls(scene)
     return SegmentWalls(scene) if getattr(scene, "walls", ()) else BoxWalls(scene)
+
+
+def off_lattice_note(scene, dx, at_rest):
+    """A note for run.json where a segment of ``[[case.walls]]`` does not lie on a line of
+    the particle lattice (cell edges of the dx lattice from x_min, y_min): the particles next
+    to it start too deep (a particle and its mirror image nearly coincide along the
+    staircase), so water there moves until they settle; None where every segment lies on one.
+    For water starting at rest, the note suggests the relaxation that settles them first."""
+    walls = getattr(scene, "walls", ())
+    if not walls or scene.ndim != 2:
+        return None
+    x0, y0 = float(scene.domain.x[0]), float(scene.domain.y[0])
+
+    def on_line(v, o):
+        k = (v - o) / dx
+        return abs(k - round(k)) <= 1e-9 * max(1.0, abs(k))
+
+    for w in walls:
+        for xa, ya, xb, yb in w.segments():
+            if (xa == xb and on_line(xa, x0)) or (ya == yb and on_line(ya, y0)):
+                continue
+            hint = (" numerics.relax_time = 2 (s) settles them first (in a still lake inside a "
+                    "rectangle turned 30 degrees: 3 mm and 0.02 m/s against 0.23 m and 0.046 "
+                    "m/s)" if at_rest and not scene.numerics.relax_time else "")
+            return (f"walls: the segment ({xa:g}, {ya:g})-({xb:g}, {yb:g}) (and any other) is off "
+                    f"the particle lattice's lines (dx = {dx:g} m from x_min, y_min): the "
+                    "particles next to it start too deep, and the water there moves until "
+                    f"they settle.{hint}")
+    return None
