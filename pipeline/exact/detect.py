@@ -72,14 +72,24 @@ def facts(scene) -> Facts:
                  tracers_diffusing=tuple(k for k in varying if float(scene.tracer[k].Du) > 0.0))
 
 
+def regions(scene) -> list:
+    """The scene's water and tracer regions."""
+    return list(scene.water) + [r for t in scene.tracer.values() for r in t.initial]
+
+
+def spans(r, lo, hi, key) -> bool:
+    """Whether region ``r`` covers [lo, hi] along ``key`` ("x" or "y"; None: the whole box)."""
+    v = getattr(r, key)
+    return v is None or (float(v[0]) <= lo and float(v[1]) >= hi)
+
+
 def spans_channel(scene) -> bool:
     """Every water and tracer region of a 2D scene spans the box across (y), so the state
     varies along x only (True on a line)."""
     if getattr(scene, "ndim", 1) == 1:
         return True
     ya, yb = (float(v) for v in scene.domain.y)
-    regions = list(scene.water) + [r for t in scene.tracer.values() for r in t.initial]
-    return all(r.y is None or (float(r.y[0]) <= ya and float(r.y[1]) >= yb) for r in regions)
+    return all(spans(r, ya, yb, "y") for r in regions(scene))
 
 
 def two_states(scene) -> bool:

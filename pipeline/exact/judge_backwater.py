@@ -43,7 +43,7 @@ from .detect import facts, spans_channel
 from .judge_plane import _num, _pos, constant
 from .registry import ExactSolution, Parameters, ParameterError, ReportSpec, Table, register
 
-__all__ = ["SteadyFlow", "steady_depth", "steady_solution", "depth_from_energy"]
+__all__ = ["SteadyFlow", "steady_solution", "depth_from_energy"]
 
 
 def depth_from_energy(e, q, g, branch):
@@ -86,11 +86,6 @@ def _energy_root(e, k, hc, sub):
             return h_new
         h = h_new
     return h
-
-
-def steady_depth(x, bed, manning, q, g, branch, h_end, x_lo, x_hi):
-    """The steady depth at ``x``: :func:`steady_solution` evaluated there."""
-    return steady_solution(bed, manning, q, g, branch, h_end, x_lo, x_hi)(x)
 
 
 def steady_solution(bed, manning, q, g, branch, h_end, x_lo, x_hi):
@@ -161,12 +156,6 @@ class SteadyFlowParams(Parameters):
     #: +1: the flow runs towards +x (the inflow at x_min), -1: towards -x
     direction: Optional[Literal[1, -1]] = None
     g: Optional[float] = _pos()
-
-
-def _norms(sim, ref, mask):
-    from ..compare.norms import norms
-
-    return norms(sim, ref, mask)
 
 
 @register
@@ -295,7 +284,7 @@ class SteadyFlow(ExactSolution):
         return h, (p.direction or 1) * p.q / h, None
 
     def metrics(self, rec, run, i, t, p):
-        from ..compare.norms import put
+        from ..compare.norms import norms, put
 
         xg = np.asarray(run.grid["x"], float)
         he = self._profile(p, xg)
@@ -310,8 +299,8 @@ class SteadyFlow(ExactSolution):
             vg = np.asarray(run.grid["v"][i], float)
             rec["linf_v"] = float(np.nanmax(np.abs(vg[reach]))) if np.isfinite(vg).any() \
                 else math.nan
-        put(rec, "h", _norms(hg_all, he, reach))
-        put(rec, "u", _norms(run.grid["u"][i], ue, reach))
+        put(rec, "h", norms(hg_all, he, reach))
+        put(rec, "u", norms(run.grid["u"][i], ue, reach))
         hg = np.nan_to_num(hg_all)
         rec["l1_h_domain_mean"] = float(np.mean(np.abs(hg - he)[reach]))
         xp = run.particles["x"][:, i]

@@ -17,16 +17,12 @@ import re
 
 import numpy as np
 
+from .detect import regions, spans
 from .registry import ParameterError
 
 __all__ = ["channel_axis", "transposed_scene", "transposed_run", "AlongEitherAxis"]
 
 _VAR = re.compile(r"\b([xy])\b")
-
-
-def _spans(r, lo, hi, key) -> bool:
-    v = getattr(r, key)
-    return v is None or (float(v[0]) <= lo and float(v[1]) >= hi)
 
 
 def channel_axis(scene) -> str:
@@ -36,9 +32,9 @@ def channel_axis(scene) -> str:
         return "x"
     xa, xb = (float(v) for v in scene.domain.x)
     ya, yb = (float(v) for v in scene.domain.y)
-    regions = list(scene.water) + [r for t in scene.tracer.values() for r in t.initial]
-    across = all(_spans(r, xa, xb, "x") for r in regions)
-    ends_y = any(not _spans(r, ya, yb, "y") for r in regions)
+    rs = regions(scene)
+    across = all(spans(r, xa, xb, "x") for r in rs)
+    ends_y = any(not spans(r, ya, yb, "y") for r in rs)
     return "y" if across and ends_y else "x"
 
 
