@@ -61,7 +61,23 @@ def compile_kernels():
     }
     for spec in (walls, channel, pool, implicit, plane, plane_implicit, plane_open):
         run_scene(Scene.model_validate(spec), progress=False)   # grid interpolation too
+    _compile_searches()
     return time.perf_counter() - t0
+
+
+def _compile_searches():
+    """The searches that name a bad particle run only where ``checks.healthy`` fails (never
+    in the runs above): compile them, on a line and in a plane, so that a run that goes
+    unstable in a worker does not compile either."""
+    import numpy as np
+
+    from .simulation.checks import first_bad_particle, first_too_fast
+
+    kind = np.zeros(1, np.int8)
+    rho = np.ones(1)
+    for x in (np.zeros(1), np.zeros((1, 2))):
+        first_bad_particle(1, kind, x, x, rho)
+        first_too_fast(1, kind, x, rho, 9.81, 1000.0, 1.0, 50.0)
 
 
 def kernel_cache_stats():

@@ -13,7 +13,7 @@ import pytest
 
 from pipeline.sph.density import summation_density
 from pipeline.sph.kernels import lattice_sum
-from pipeline.sph.momentum import gather_pair_fields, internal_acceleration, pair_coefficients
+from pipeline.sph.momentum import gather_pair_fields, internal_acceleration
 from pipeline.sph.neighbours import build_cells, cell_max_h, gather_sorted, make_cells
 from pipeline.sph.state import allocate_scratch, allocate_state
 from pipeline.sph.transport import diffusion_rate
@@ -84,8 +84,7 @@ def _solve(p, sc, cells, n, d, parts=None):
     gather_sorted(n, cells.order, p.m, sc.ms)
     summation_density(n, n, p, sc, cells, 1e-12, 50, s)
     cell_max_h(n, p.h, cells)
-    pair_coefficients(n, p, sc, G, RHO_W)
-    gather_pair_fields(n, n, cells.order, p, sc)
+    gather_pair_fields(n, n, cells.order, p, sc, G, RHO_W)
     internal_acceleration(n, n, p, sc, cells, G, RHO_W, 0.01, True, 0)
     return s
 

@@ -232,7 +232,8 @@ class Model:
         """Paper eq. 34: min_i [C_CFL h_i / (sqrt(g d_i) + |v_i|), 0.125 h_i^2 / Du]."""
         p = self.p
         du = self.diffusion.step_du()
-        return stable_dt(p.n, p.kind, p.h, p.rho, p.v, self.g, self.rho_w, cfl, du)
+        return stable_dt(p.n, p.kind, p.h, p.rho, p.v, self.g, self.rho_w, cfl, du,
+                         p.scratch.dt_i)
 
 
 def _is_constant(values):

@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 from ..sph.momentum import BLOCK_STRIDE
-from .checks import CAUSES, first_bad_concentration, first_bad_particle, first_too_fast
+from .checks import CAUSES, first_bad_concentration, first_bad_particle, first_too_fast, healthy
 from .diagnostics import Diagnostics
 from .errors import SimulationError
 from .model import build_model
@@ -185,7 +185,9 @@ class Simulation:
     def _check(self):
         m = self.model
         p = m.p
-        i, code = first_bad_particle(p.n, p.kind, p.x, p.v, p.rho)
+        # one cheap pass; the searches that name the particle run only when it fails
+        ok = healthy(p.n, p.kind, p.x, p.v, p.rho, m.g, m.rho_w, m.speed_scale, SPEED_GUARD)
+        i, code = (-1, 0) if ok else first_bad_particle(p.n, p.kind, p.x, p.v, p.rho)
         if i >= 0:
             raise SimulationError(CAUSES[code], self.step, self.time, int(p.ids[i]), self)
         for k, name in enumerate(m.tracer_names):
@@ -193,6 +195,8 @@ class Simulation:
             if j >= 0:
                 raise SimulationError(f"non-finite concentration {name}", self.step, self.time,
                                       int(p.ids[j]), self)
+        if ok:
+            return
         i, u, s = first_too_fast(p.n, p.kind, p.v, p.rho, m.g, m.rho_w, m.speed_scale,
                                  SPEED_GUARD)
         if i >= 0:

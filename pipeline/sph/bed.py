@@ -98,7 +98,7 @@ BED_CORRECTED = 2
 BED_FORMS = {"point": BED_POINT, "surface": BED_SURFACE, "corrected": BED_CORRECTED}
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def add_bed_slope(n, p, acc, g):
     """a_i -= g grad(b)_i for particles 0..n-1."""
     grad_b = p.grad_b

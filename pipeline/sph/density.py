@@ -25,7 +25,7 @@ from .kernels import FAST, dw_shape, w_shape
 from .neighbours import CellGrid
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _sums(xs, ms, grid, start, count, pi, hi):
     """(sum_j m_j w(q), sum_j m_j r dw(q)) over the neighbours within 2 h of p (kernel
     shapes in q = r / h; the normalisation is applied by the caller)."""
@@ -51,7 +51,7 @@ def _sums(xs, ms, grid, start, count, pi, hi):
     return s, sr
 
 
-@njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True, fastmath=FAST)
 def summation_density(n, n_all, p, sc, cells, tol, max_iter, lattice_sum):
     """Solve density, smoothing length and beta of particles ``0..n-1`` of the state
     ``p`` in place (``sc.xs``, ``sc.ms``: positions and masses in cell order, ``n_all``

@@ -76,7 +76,7 @@ import math
 from numba import njit, prange
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def csr_compact(n, row, cap, cols_pad, vals_pad, cols, vals):
     """Rows of ``cap`` slots (row i from i cap, row[i + 1] of them used:
     ``transport.diffusion_pairs``) to compressed rows: row[0] = 0, row i in
@@ -92,7 +92,7 @@ def csr_compact(n, row, cap, cols_pad, vals_pad, cols, vals):
     return row[n]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _row_rate(i, row, cols, vals, x):
     """(L x)_i = sum_k vals[k] (x[cols[k]] - x_i) over row i."""
     xi = x[i]
@@ -102,14 +102,14 @@ def _row_rate(i, row, cols, vals, x):
     return s
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def csr_rate(n, kind, row, cols, vals, x, out):
     """out = L x on the fluid (0 elsewhere)."""
     for i in prange(n):
         out[i] = _row_rate(i, row, cols, vals, x) if kind[i] == 0 else 0.0
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def jacobi_inverse(n, kind, row, vals, dt, dinv):
     """dinv_i = 1 / A_ii = 1 / (1 + dt sum_k vals[k]) on the fluid (0 elsewhere)."""
     for i in prange(n):
@@ -122,7 +122,7 @@ def jacobi_inverse(n, kind, row, vals, dt, dinv):
         dinv[i] = 1.0 / (1.0 + dt * s)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def cg_direction(n, kind, z, shift, beta, p):
     """p = (z - shift) + beta p on the fluid, 0 elsewhere (buffers are fixed: a direction
     never moves them); beta = 0: the first direction, p's old content unread."""
@@ -135,7 +135,7 @@ def cg_direction(n, kind, z, shift, beta, p):
             p[i] = (z[i] - shift) + beta * p[i]
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def _apply(n, kind, row, cols, vals, p, dt, q):
     """q = A p = p - dt L p on the fluid (p = 0 on the buffers: the linear part of the
     operator)."""
@@ -143,7 +143,7 @@ def _apply(n, kind, row, cols, vals, p, dt, q):
         q[i] = p[i] - dt * _row_rate(i, row, cols, vals, p) if kind[i] == 0 else 0.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def cg_apply(n, kind, m, row, cols, vals, p, dt, q):
     """q = A p (in parallel); returns sum m p q over the fluid (serially)."""
     _apply(n, kind, row, cols, vals, p, dt, q)
@@ -154,7 +154,7 @@ def cg_apply(n, kind, m, row, cols, vals, p, dt, q):
     return pq
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def cg_update(n, kind, m, alpha, p, q, x, r, dinv, z):
     """x += alpha p, r -= alpha q, z = dinv r on the fluid. Returns (max |r|, sum m z,
     sum m r z, sum m r) over the fluid."""
@@ -177,7 +177,7 @@ def cg_update(n, kind, m, alpha, p, q, x, r, dinv, z):
     return rmax, mz, mrz, mr
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def aggregate(n, kind, x, side, table, agg):
     """Square (on a line: interval) aggregates of side ``side`` over the fluid particles:
     cell (c_0, c_1) = floor((x - min x) / side) per axis, numbered along the axis with fewer
@@ -225,7 +225,7 @@ def aggregate(n, kind, x, side, table, agg):
     return nc
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def coarse_rows(n, kind, m, row, cols, vals, dt, agg, tcap, tcnt, tcol, tval):
     """T = S R^T, S = M (I - dt L) (the symmetric form of the system), R the aggregation
     (R_ai = 1 where fluid particle i is in aggregate ``agg[i]``; -1 off the fluid, as
@@ -276,7 +276,7 @@ def coarse_rows(n, kind, m, row, cols, vals, dt, agg, tcap, tcnt, tcol, tval):
     return longest, bw
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def coarse_matrix(n, kind, agg, tcap, tcnt, tcol, tval, ac):
     """A_c = R S R^T = R T (``coarse_rows``): A_c[a, b] = sum over i in a of T_ib, stored as
     its lower band, ``ac[a, a - b]`` = A_c[a, b] for a - bw <= b <= a."""
@@ -291,7 +291,7 @@ def coarse_matrix(n, kind, agg, tcap, tcnt, tcol, tval, ac):
                 ac[a, a - b] += tval[k]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def cholesky(ac):
     """In place: the lower band ``ac`` (as ``coarse_matrix`` stores it) of a symmetric
     positive definite matrix becomes that of its Cholesky factor L (the factor of a band
@@ -314,7 +314,7 @@ def cholesky(ac):
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def band_solve(chol, rc):
     """rc <- A_c^-1 rc (``chol``: the band of the Cholesky factor of A_c), by two
     triangular solves, both by rows of L."""
@@ -331,7 +331,7 @@ def band_solve(chol, rc):
             rc[b] -= chol[a, a - b] * rc[a]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def coarse_start(n, kind, m, agg, tcap, tcnt, tcol, tval, chol, rc, closed, mt, x, r):
     """The deflated start: x += R^T y, r -= A R^T y with y = A_c^-1 R M r, so that
     R M r = 0 (the residual has no part on the aggregates, and no mass); (A R^T y)_i =
@@ -362,7 +362,7 @@ def coarse_start(n, kind, m, agg, tcap, tcnt, tcol, tval, chol, rc, closed, mt, 
     return rmax
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def coarse_transpose(n, kind, tcap, tcnt, tcol, tval, nc, hrow, hidx, hval):
     """H = T^T by aggregates (``coarse_rows``' T): aggregate a's entries in
     hrow[a] <= k < hrow[a + 1], particle ``hidx[k]``, value ``hval[k]`` = T_ia, in particle
@@ -391,7 +391,7 @@ def coarse_transpose(n, kind, tcap, tcnt, tcol, tval, nc, hrow, hidx, hval):
     return hrow[nc]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def coarse_project(n, kind, m, r, agg, hrow, hidx, hval, chol, rc, z):
     """z <- (I - Q A) z, Q = R^T A_c^-1 R M: z minus its A-orthogonal projection on the
     aggregates (R M A z = R S z = T^T z, S symmetric: ``coarse_transpose``). Returns
@@ -416,7 +416,7 @@ def coarse_project(n, kind, m, r, agg, hrow, hidx, hval, chol, rc, z):
     return mz, mrz, mr
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def data_range(n, kind, m, c):
     """(lo, hi, mass): the range of C over the fluid and the buffers (the values a solve
     starts from and holds fixed; (I - dt L)^-1 has no negative entries and unit row sums
@@ -434,7 +434,7 @@ def data_range(n, kind, m, c):
     return lo, hi, mass
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def keep_range(n, kind, m, c, lo, hi, mass):
     """``diffusion.keep_bounds`` on the fluid entries of ``c``: C clipped to [lo, hi], then
     sum m C restored to ``mass`` (NaN: to its value before the clip) by moving every C
@@ -470,7 +470,7 @@ def keep_range(n, kind, m, c, lo, hi, mass):
     return max(out, 0.0)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def cg_solve(n, kind, m, row, cols, vals, conc, dt, tol, max_iter, closed, dinv, r, z, p, q,
              agg, chol, rc, tcap, tcnt, tcol, tval, hrow, hidx, hval):
     """Solve (I - dt L) C = C_old in place in ``conc`` (fluid entries; buffers fixed) by

@@ -26,7 +26,7 @@ _A2D = 15.0 / (7.0 * math.pi)      # a_d h^2 in 2D (``geometry.kernel_norm``)
 FAST = {"arcp", "afn", "reassoc"}
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def w_shape(q):
     """Dimensionless shape of W: W(r, h) = norm(h) * w_shape(r / h).
 
@@ -37,7 +37,7 @@ def w_shape(q):
     return (t2 * t2 * t2 - 4.0 * t1 * t1 * t1) * (1.0 / 6.0)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def dw_shape(q):
     """Dimensionless shape of dW/dr: dW/dr(r, h) = norm(h) / h * dw_shape(r / h).
 

@@ -41,7 +41,7 @@ from .neighbours import CellGrid
 from .state import FLUID, INACTIVE
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def merge_candidates(n, kind, m, ratio, out):
     """Fluid particles of ``0..n-1`` at least ``ratio`` times lighter than the heaviest
     fluid particle, into ``out`` (as many as fit); returns how many there are."""
@@ -58,7 +58,7 @@ def merge_candidates(n, kind, m, ratio, out):
     return k
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _pair_kernel(x, r, hi, hj):
     """2 Wbar_ij up to the kernel's constant: W(r, h_i) + W(r, h_j) with the normalisation
     1 / h^d_m (the constant cancels in the share)."""
@@ -66,7 +66,7 @@ def _pair_kernel(x, r, hi, hj):
     return (w_shape(r / hi) / hi ** dm + w_shape(r / hj) / hj ** dm)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def overrun_by(i, n, p, cells, ratio):
     """The fluid particle that particle ``i`` is overrun by (the heavy neighbour of the
     largest m_j Wbar_ij), or -1 if the heavy neighbours hold half its depth sum or less.
@@ -110,7 +110,7 @@ def overrun_by(i, n, p, cells, ratio):
     return -1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def merge_into(i, j, p):
     """Merge particle ``i`` into particle ``j`` (mass, momentum and solute kept; j's
     smoothing lengths follow its mass) and deactivate i (mass 0, kind -1)."""
@@ -135,7 +135,7 @@ def merge_into(i, j, p):
     store(p.v, i, zero(p.x))
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def merge_overrun(n, p, cells, ratio, candidates, count):
     """Merge each overrun particle among ``candidates[:count]`` into the particle it is
     overrun by, in turn (one already merged this pass is skipped, and so is one whose

@@ -37,38 +37,27 @@ RIEMANN = 2
 # assignment (numba 0.68).
 
 
-@njit(cache=True, nogil=True, parallel=True)
-def pair_coefficients(n_all, p, sc, g, rho_w):
-    """Per-particle factors of the pair loop (ghosts included): 1/h, g/(2 rho_w beta) and
-    the wave speed sqrt(g d), so the loop does no division or square root per particle."""
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+def gather_pair_fields(n, n_all, order, p, sc, g, rho_w):
+    """The fields of the pair loop in cell order (x and m are gathered already), with the
+    per-particle factors 1/h, g/(2 rho_w beta) and the wave speed sqrt(g d) (ghosts
+    included), so the loop does no division or square root per particle; and which slots
+    hold fluid particles (not a wall ghost, ``>= n``, a buffer or an inactive one).
+    For the pair forms of the bed term, the free surface b + d (``sc.etas``: a wall ghost takes
+    the bed of the particle it mirrors) and the volume times rho_w, m rho_w / rho (``sc.vols``),
+    so the pairs do no division for them either."""
     gp = g / (2.0 * rho_w)
-    h = p.h
-    beta = p.beta
-    rho = p.rho
-    inv_h = sc.inv_h
-    pc = sc.pc
-    csnd = sc.csnd
-    for i in prange(n_all):
-        inv_h[i] = 1.0 / h[i]
-        pc[i] = gp / beta[i]
-        csnd[i] = math.sqrt(g * rho[i] / rho_w)
-
-
-@njit(cache=True, nogil=True, parallel=True)
-def gather_pair_fields(n, n_all, order, p, sc):
-    """The fields of the pair loop in cell order (x and m are gathered already), and which
-    slots hold fluid particles (not a wall ghost, ``>= n``, a buffer or an inactive one).
-    The bed too (``sc.bs``, for the pair forms of the bed term): a wall ghost takes the bed of
-    the particle it mirrors."""
+    inv_rw = 1.0 / rho_w
     v = p.v
     b = p.b
+    h = p.h
+    beta = p.beta
     src = sc.src
-    bs = sc.bs
+    etas = sc.etas
+    vols = sc.vols
+    ms = sc.ms
     rho = p.rho
     kind = p.kind
-    inv_h = sc.inv_h
-    pc = sc.pc
-    csnd = sc.csnd
     vs = sc.vs
     rhos = sc.rhos
     ihs = sc.ihs
@@ -79,11 +68,18 @@ def gather_pair_fields(n, n_all, order, p, sc):
         j = order[idx]
         vs[idx] = v[j]
         rhos[idx] = rho[j]
-        ihs[idx] = inv_h[j]
-        pcs[idx] = pc[j]
-        css[idx] = csnd[j]
-        bs[idx] = b[j] if j < n else b[src[j]]
+        ihs[idx] = h[j]
+        pcs[idx] = beta[j]
+        etas[idx] = b[j] if j < n else b[src[j]]
         fluid_s[idx] = j < n and kind[j] == 0
+    # the factors in a second pass over the gathered values, which vectorises (the
+    # divisions and square roots in the gather did not: 5b at dx = 0.25 m, 20 us a step)
+    for idx in prange(n_all):
+        ihs[idx] = 1.0 / ihs[idx]
+        pcs[idx] = gp / pcs[idx]
+        css[idx] = math.sqrt(g * rhos[idx] / rho_w)
+        etas[idx] += rhos[idx] * inv_rw
+        vols[idx] = ms[idx] / rhos[idx] * rho_w
 
 
 #: iterations of the block loop per block (all but the first of each are empty): numba's
@@ -92,7 +88,7 @@ def gather_pair_fields(n, n_all, order, p, sc):
 BLOCK_STRIDE = 256
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _work(dm, m, rho, inv_h):
     """Estimated neighbour count of a slot, (2 h)^d_m rho / m up to a constant (0 for an
     inactive one): a split daughter has several times a lattice particle's."""
@@ -102,10 +98,15 @@ def _work(dm, m, rho, inv_h):
     return (hd * hd if dm == 2 else hd) * rho / m
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def pair_blocks(n_all, nb, x, ms, rhos, ihs, bounds):
     """Cut slots ``0..n_all-1`` (cell order) into ``nb`` consecutive blocks of about equal
-    work (``_work``): ``bounds[b]..bounds[b+1]``."""
+    work (``_work``): ``bounds[b]..bounds[b+1]``. One block is all the slots (12 us a step
+    saved on 5b at dx = 0.25 m, a fortieth of its one-thread step)."""
+    if nb == 1:
+        bounds[0] = 0
+        bounds[1] = n_all
+        return
     dm = dim(x)
     total = 0.0
     for ii in range(n_all):
@@ -123,7 +124,7 @@ def pair_blocks(n_all, nb, x, ms, rhos, ihs, bounds):
         b += 1
 
 
-@njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True, fastmath=FAST)
 def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, bed_form):
     """Write the pressure (+ dissipation: ``NO_DISSIPATION``, ``VISCOSITY``, ``RIEMANN``)
     acceleration of fluid particles 0..n-1 into ``sc.acc`` (0 for the others).
@@ -155,6 +156,7 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
     inv_gp = 2.0 * rho_w / g           # pc = g / (2 rho_w beta): drho needs 1 / beta
     eta2 = eta * eta
     x = p.x
+    dm = dim(x)
     acc = sc.acc
     drho = sc.drho
     acc_t = sc.acc_t
@@ -187,8 +189,8 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
     corrected = form == BED_CORRECTED
     bed_t = sc.bed_t
     mom_t = sc.mom_t
-    bs = sc.bs
-    inv_rw = 1.0 / rho_w
+    etas = sc.etas
+    vols = sc.vols
     inv_g = 1.0 / g
     for it in prange(nb * BLOCK_STRIDE):
         if it % BLOCK_STRIDE != 0:
@@ -216,8 +218,8 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
             a = zero(x)
             dr = 0.0
             si = pair_bed and fi                # i takes the pair form of the bed
-            etai = bs[ii] + rhoi * inv_rw if pair_bed else 0.0
-            vol_i = mi / rhoi * rho_w           # V_i rho_w: s_ji = vol_i f_p
+            etai = etas[ii]
+            vol_i = vols[ii]                    # V_i rho_w: s_ji = vol_i f_p
             ab = zero(x)                        # A_i
             mom = moment_zero(x)                # M_i
             radius = 2.0 * max(1.0 / inv_hi, reach[cell_of[order[ii]]])
@@ -249,18 +251,22 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
                         jump = midpoint_jump(ve, r * slope_along(slopes, ii, e),
                                              r * slope_along(slopes, jj, e))
                         f += riemann_pi(csi, css[jj], rhoi, rhos[jj], jump) * 0.5 * (dwi + dwj)
-                    elif vdotx < 0.0:
-                        pi_ij = -av * (csi + css[jj]) * vdotx / (
+                    elif vdotx < 0.0 or dm == 2:
+                        # in a plane without a branch (min(v.x, 0): in expansion this adds 0),
+                        # whose sign there is a coin toss the predictor loses (case 6's pair
+                        # loop 4-6 % faster); on a line the sign is predictable and the
+                        # branch 5 % faster (5b)
+                        pi_ij = -av * (csi + css[jj]) * min(vdotx, 0.0) / (
                             (rhoi + rhos[jj]) * math.sqrt(r2 + eta2))
                         f += pi_ij * 0.5 * (dwi + dwj)
                     mj = ms[jj]
                     f_i = f                     # the pair's factor on i and on j: without
                     f_j = f                     # the pressure where it goes to A instead
                     if pair_bed and (si or fj):
-                        deta = bs[jj] + rhos[jj] * inv_rw - etai
+                        deta = etas[jj] - etai
                         if si:
                             f_i = f - fp
-                            s_ij = mj / rhos[jj] * rho_w * fp
+                            s_ij = vols[jj] * fp
                             ab = axpy(ab, -s_ij * deta, e)
                             if corrected:
                                 mom = moment_add(mom, -s_ij * inv_g, e, d)

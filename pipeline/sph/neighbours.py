@@ -50,7 +50,7 @@ def resize_cells(cells, capacity):
     return cells._replace(cell_of=np.zeros(capacity, np.int64), order=np.zeros(capacity, np.int64))
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def build_cells(x, n, cells):
     """Sort particles ``0..n-1`` into cells; fills ``cells.cell_of/start/count/order``."""
     count = cells.count
@@ -73,7 +73,7 @@ def build_cells(x, n, cells):
         count[c] += 1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def cell_max_h(n, h, cells):
     """Largest smoothing length in each cell, and of any particle that can reach each cell
     (``geometry.dilate_max``): pair loops search 2 max(h_i, reach) and skip cells out of
@@ -88,7 +88,7 @@ def cell_max_h(n, h, cells):
     dilate_max(cells.grid, hmax, cells.reach, cells.spread, cells.lane)
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def gather_sorted(n_all, order, src, dst):
     """dst[idx] = src[order[idx]]: a field in cell order, for sequential pair loops
     (a vector field's rows move together)."""

@@ -5,11 +5,11 @@ from numba import njit
 
 from .density import summation_density
 from .ghosts import sync_ghosts
-from .momentum import gather_pair_fields, internal_acceleration, pair_coefficients
+from .momentum import gather_pair_fields, internal_acceleration
 from .neighbours import build_cells, cell_max_h, gather_sorted
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def pair_pass(n, ng, p, sc, cells, g, rho_w, eta, viscosity, tol, max_iter, lattice_sum,
               bed_form):
     """Density (Newton-Raphson, ``density``) then pressure and viscosity (``momentum``) of
@@ -23,7 +23,6 @@ def pair_pass(n, ng, p, sc, cells, g, rho_w, eta, viscosity, tol, max_iter, latt
     it = summation_density(n, n_all, p, sc, cells, tol, max_iter, lattice_sum)
     sync_ghosts(n, ng, p, sc)
     cell_max_h(n_all, p.h, cells)
-    pair_coefficients(n_all, p, sc, g, rho_w)
-    gather_pair_fields(n, n_all, cells.order, p, sc)
+    gather_pair_fields(n, n_all, cells.order, p, sc, g, rho_w)
     internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, viscosity, bed_form)
     return it

@@ -167,7 +167,7 @@ def _gradient_at_impl(xs, vs, ms, rhos, ihs, grid, start, count, ii, slopes):
     return _gradient_line
 
 
-@njit(cache=True, nogil=True, parallel=True, fastmath=FAST)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True, fastmath=FAST)
 def velocity_slopes(n_all, capped, sc, cells, slopes):
     """The symmetric part of the corrected velocity gradient of every slot (cell order,
     ghosts and buffers included: they are the other side of fluid pairs) into ``slopes``
@@ -194,7 +194,7 @@ def velocity_slopes(n_all, capped, sc, cells, slopes):
         _gradient_at(xs, vs, ms, rhos, ihs, grid, start, count, ii, slopes)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _van_leer(p, q):
     """van Leer's limited slope of the differences p and q (0 at an extremum)."""
     pq = p * q
@@ -203,7 +203,7 @@ def _van_leer(p, q):
     return 2.0 * pq / (p + q)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def midpoint_jump(du, a_i, a_j):
     """J_ij = u_i^m - u_j^m, the jump of the limited reconstructions at the pair midpoint
     (``du`` = u_i - u_j; ``a_i``, ``a_j`` = r e . grad v . e of each side), in compression
@@ -214,7 +214,7 @@ def midpoint_jump(du, a_i, a_j):
     return jump if jump < 0.0 else 0.0
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def riemann_pi(c_i, c_j, rho_i, rho_j, jump):
     """Pi_ij = - (c_i + c_j) J_ij / (rho_i + rho_j): the acoustic Riemann solver's star
     pressure less the mean pressure, 2 (p* - p_bar) / rho_bar^2."""

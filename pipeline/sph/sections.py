@@ -12,7 +12,7 @@ from .geometry import along_x, set_along_x, smoothing_length
 from .kernels import w_shape
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def section_average(n, p, x_o, h_o):
     """(depth * rho_w, velocity, sum V W) averaged over fluid particles within 2 h_o of x_o."""
     sw = 0.0
@@ -33,7 +33,7 @@ def section_average(n, p, x_o, h_o):
     return sd / sw, su / sw, sw
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def set_buffer_state(n, p, code, v_b, rho_b):
     """Buffer particles of section ``code`` move with the boundary velocity (normal to the
     section) and carry the boundary depth: v = v_B, rho = rho_w d_B,
@@ -46,7 +46,7 @@ def set_buffer_state(n, p, code, v_b, rho_b):
             p.beta[i] = 1.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def find_crossings(n, p, x_s, n_in, code, zone, gone, entered, past):
     """Indices of fluid particles outside the section (``gone``), of this section's buffer
     particles inside the domain (``entered``) and beyond the buffer zone (``past``).
@@ -71,7 +71,7 @@ def find_crossings(n, p, x_s, n_in, code, zone, gone, entered, past):
     return ng, ne, npast
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def set_buffer_conc(n, p, code, c_b):
     """Inflow buffer particles carry the boundary concentrations c_b (one per tracer)."""
     for i in range(n):

@@ -77,10 +77,8 @@ STATE = (
 SCRATCH = (
     Field("acc", "m s-2", "acceleration", vector=True),
     Field("drho", "kg m-2 s-1", "rate of change of density (Newton starting guess)"),
+    Field("dt_i", "s", "each particle's stable time step (integrate.stable_dt)"),
     Field("dcdt", "s-1", "rate of change of concentration", per_tracer=True),
-    Field("inv_h", "m-1", "1 / h"),
-    Field("pc", "m4 kg-1 s-2", "pressure factor g / (2 rho_w beta)"),
-    Field("csnd", "m s-1", "wave speed sqrt(g d)"),
     Field("src", "", "particle a wall ghost mirrors", dtype=np.int64),
     Field("gsign", "1", "signs mapping the mirrored velocity to a ghost's", vector=True),
     Field("xs", "m", "position in cell order", vector=True),
@@ -96,7 +94,9 @@ SCRATCH = (
           vector=True, per_thread=True),
     Field("drho_t", "kg m-2 s-1", "each block's share of the pair density rates, in cell order",
           per_thread=True),
-    Field("bs", "m", "bed elevation in cell order (ghosts take their source's)"),
+    Field("etas", "m", "free surface b + d in cell order (ghosts take their source's bed)"),
+    Field("vols", "kg m-2", "volume times rho_w, m rho_w / rho, in cell order (per metre of "
+          "width on a line)"),
     Field("bed_t", "m s-2", "each block's share of the surface sums A_i of the pair form of "
           "the bed, in cell order", vector=True, per_thread=True),
     Field("mom_t", "1", "each block's share of the pair moments M_i of the corrected bed "

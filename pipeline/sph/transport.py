@@ -17,7 +17,7 @@ from .kernels import dw_shape
 from .neighbours import CellGrid
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_reach,
                mode, n, src, cols, vals, k0, cap):
     """(sum_j a_ij (C_j - C_i), sum_j a_ij, pairs) over the neighbours of fluid particle i,
@@ -70,7 +70,7 @@ def _pair_sums(i, x, m, rho, h, start, count, order, hmax, grid, conc, du, h_rea
     return s, d, pairs
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def _operator_pass(n, p, cells, conc, du, out, mode, src, row, cols, vals, cap):
     """One pass over the fluid particles' neighbours (``_pair_sums``): ``mode`` 0, the
     rate into ``out``; 1, the diagonal sums d_i into ``out``; 2, d_i into ``out``, the
@@ -106,7 +106,7 @@ def _operator_pass(n, p, cells, conc, du, out, mode, src, row, cols, vals, cap):
             row[i + 1] = pairs
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def diffusion_rate(n, p, cells, conc, du, dcdt, diagonal=False):
     """Write DC/Dt of one tracer (concentration ``conc``, uniform ``du``) into ``dcdt``;
     with ``diagonal``, write d_i = sum_j a_ij instead (the rate is sum_j a_ij (C_j - C_i)).
@@ -119,7 +119,7 @@ def diffusion_rate(n, p, cells, conc, du, dcdt, diagonal=False):
                    cells.hmax, 0)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def diffusion_pairs(n, p, cells, src, du, cap, row, cols, vals, d):
     """The operator of one tracer (uniform ``du``) at the current positions as a sparse
     matrix over the active particles, (L C)_i = sum_k vals[k] (C[cols[k]] - C_i), row i
@@ -162,7 +162,7 @@ def rkl2_coefficients(s):
     return coef
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def rkl2_stage(n, y_new, y1, y2, y0, ly1, ly0, mu, nu, mu_t, gamma_t, tau):
     """Y_j = mu Y_(j-1) + nu Y_(j-2) + (1 - mu - nu) Y_0 + mu_t tau L(Y_(j-1)) + gamma_t tau L(Y_0).
 
@@ -217,7 +217,7 @@ def chebyshev_coefficients(beta, tol=1e-12):
         k_max *= 2
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def chebyshev_stage(n, t_new, t1, t0, l1, p, q, a, c, acc):
     """T_new = p (T_1 + a L(T_1)) - q T_0 (p, q = 1, 0 for T_1 = Y T_0, then 2, 1: the
     three-term recurrence T_(k+1) = 2 Y T_k - T_(k-1) with Y = I + a L), and acc += c T_new."""

@@ -33,7 +33,7 @@ from ..kernels import dw_shape, w_shape
 BedLine = namedtuple("BedLine", "x0 dx h b n flat")
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def bed_at_particles(n, p, bed):
     """Fill ``p.b``, ``p.grad_b`` and ``p.nman`` of particles 0..n-1 from the bottom particles
     ``bed`` (a ``BedLine``).

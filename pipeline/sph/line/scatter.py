@@ -15,7 +15,7 @@ from numba import njit
 from ..kernels import w_shape
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def scatter_sums(n_all, x, m, rho, h, fields, xg0, dxg, ngrid, sum_vw, sum_mw, sum_vwf):
     """Accumulate sum V W, sum m W and sum V W f_k on the grid x_g = xg0 + k dxg.
 

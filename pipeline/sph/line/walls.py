@@ -10,7 +10,7 @@ ghost cancel in the total, so the wall is a zero-flux boundary for the tracer.
 from numba import njit
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def make_ghosts(n, p, sc, wall_x, wall_normal):
     """Append ghosts after the ``n`` active particles; return their number (-1 when the
     storage is full).
@@ -39,7 +39,7 @@ def make_ghosts(n, p, sc, wall_x, wall_normal):
     return g - n
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def reflect_through_walls(n, p, wall_x, wall_normal):
     """Safety net: a fluid particle that crossed a wall is reflected back; returns how many."""
     count = 0
@@ -54,7 +54,7 @@ def reflect_through_walls(n, p, wall_x, wall_normal):
     return count
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def mirror_walls(n, p, sc, wall_x, wall_normal):
     """Reflect particles that crossed a wall, then make the ghosts: (reflected, ghosts)."""
     reflected = reflect_through_walls(n, p, wall_x, wall_normal)

@@ -9,7 +9,7 @@ from ..kernels import w_shape
 _A2D = 15.0 / (7.0 * math.pi)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def scatter_sums(n_all, x, m, rho, h, fields, xg0, yg0, dxg, nx, ny, sum_vw, sum_mw, sum_vwf):
     """Accumulate sum V W, sum m W and sum V W f_k on the grid; ``x`` is (n, 2), ``fields``
     (nfield, n_all), the sums (ny, nx) and (nfield, ny, nx)."""

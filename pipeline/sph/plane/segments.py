@@ -63,7 +63,7 @@ import math
 from numba import njit, prange
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _foot(seg, k, px, py):
     """(t, distance): the unclamped parameter of the foot of P along segment k and the
     distance from P to the segment (its closest point)."""
@@ -78,14 +78,14 @@ def _foot(seg, k, px, py):
     return t, math.sqrt(dx * dx + dy * dy)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _reflect(seg, nrm, k, px, py):
     """P mirrored across the line of segment k."""
     d = (px - seg[k, 0]) * nrm[k, 0] + (py - seg[k, 1]) * nrm[k, 1]
     return px - 2.0 * d * nrm[k, 0], py - 2.0 * d * nrm[k, 1]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _inside_polygon(seg, owner, q, px, py):
     """Whether P is inside polygon q (the segments ``owner == q``), by the crossing number."""
     inside = False
@@ -101,7 +101,7 @@ def _inside_polygon(seg, owner, q, px, py):
     return inside
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _dry_of(seg, owner, psign, w, px, py):
     """Whether P is on the dry side of wall w: inside an island (``psign[w]`` +1), outside
     a basin (-1), on the dry side of a line (+2 left, -2 right, looking from its first
@@ -120,7 +120,7 @@ def _dry_of(seg, owner, psign, w, px, py):
     return side * psign[w] > 0.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _is_fluid(px, py, seg, owner, psign, box):
     """Whether water may be at P: inside the box and on the wet side of every wall (a
     segment's wall is ``owner``, -1 for a box side)."""
@@ -132,7 +132,7 @@ def _is_fluid(px, py, seg, owner, psign, box):
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _in_solid_of(seg, owner, psign, k, qx, qy):
     """Whether Q is on the dry side of the wall segment k belongs to (true for a box
     side: its images lie outside the box)."""
@@ -142,7 +142,7 @@ def _in_solid_of(seg, owner, psign, k, qx, qy):
     return _dry_of(seg, owner, psign, q, qx, qy)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _competes(seg, nrm, owner, psign, box, j, qx, qy):
     """Whether segment j could also make the image Q: only when the particle that j would
     mirror to Q can be water (else Q is j's in name only, as beyond a thin solid whose far
@@ -151,7 +151,7 @@ def _competes(seg, nrm, owner, psign, box, j, qx, qy):
     return _is_fluid(rx, ry, seg, owner, psign, box)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _owns_single(seg, nrm, owner, psign, box, k, qx, qy, tol):
     """The share of the image Q across segment k that is k's: 0 unless its foot lies on k
     and no competing segment is closer; 1 / (1 + ties) when competing segments are as
@@ -172,7 +172,7 @@ def _owns_single(seg, nrm, owner, psign, box, k, qx, qy, tol):
     return 1.0 / (1.0 + ties)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _owns_corner(seg, nrm, owner, psign, box, k, j, vx, vy, qx, qy, tol):
     """Whether the image Q across segments k and j lies in the wedge of their shared
     vertex V: the closest point of k and of j to Q is V and no competing segment is
@@ -191,7 +191,7 @@ def _owns_corner(seg, nrm, owner, psign, box, k, j, vx, vy, qx, qy, tol):
     return True
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _emit(x, v, m, src, gsign, vmap, g, i, qx, qy, a, b, c, d, share):
     x[g, 0] = qx
     x[g, 1] = qy
@@ -209,7 +209,7 @@ def _emit(x, v, m, src, gsign, vmap, g, i, qx, qy, a, b, c, d, share):
     vmap[g, 3] = d
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _images(i, x, v, m, src, gsign, vmap, seg, nrm, owner, psign, box, corners, cvert, reach,
             tol, g, write):
     """The images of particle i (written from slot g when ``write``); returns how many."""
@@ -254,7 +254,7 @@ def _images(i, x, v, m, src, gsign, vmap, seg, nrm, owner, psign, box, corners, 
     return count
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def make_segment_ghosts(n, g0, p, sc, seg, nrm, owner, psign, box, corners, cvert, reach, tol,
                         offsets, vmap):
     """Append the images of the active particles ``0..n-1`` (fluid and the buffer particles
@@ -288,7 +288,7 @@ def make_segment_ghosts(n, g0, p, sc, seg, nrm, owner, psign, box, corners, cver
     return total
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _crossing(seg, k, ax, ay, bx, by):
     """Where the path a -> b crosses segment k, as its parameter s in (0, 1); 2 if it does
     not (a start or an end on the segment's line is no crossing)."""
@@ -309,7 +309,7 @@ def _crossing(seg, k, ax, ay, bx, by):
     return s
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def reflect_crossings(n, p, seg, nrm, x_prev, id_prev):
     """Safety net: a fluid particle whose path from ``x_prev`` (the same particle: ids
     equal) crosses a segment is reflected back across it, position and velocity (free
@@ -363,7 +363,7 @@ def reflect_crossings(n, p, seg, nrm, x_prev, id_prev):
     return count
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def reflect_out_of_solids(n, p, seg, nrm, owner, psign):
     """Safety net that needs no history: a fluid particle on the dry side of a wall (inside
     an island, outside a basin, behind a bank where its closest point of the bank is not an
@@ -403,7 +403,7 @@ def reflect_out_of_solids(n, p, seg, nrm, owner, psign):
     return count
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def remember_positions(n, p, x_prev, id_prev):
     """Keep the positions and ids of particles ``0..n-1`` for the next crossing test."""
     x = p.x
@@ -414,7 +414,7 @@ def remember_positions(n, p, x_prev, id_prev):
         id_prev[i] = ids[i]
 
 
-@njit(cache=True, nogil=True, parallel=True)
+@njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 def ghost_velocities(n, ng, v, src, vmap, out):
     """The velocities of the ghosts ``n..n+ng-1`` mapped from their sources' present
     velocities (``out``, (ng, 2)): what a grid interpolation should use."""

@@ -26,7 +26,7 @@ LAMBDA_C = 0.178
 LAMBDA_V = (1.0 - LAMBDA_C) / 6.0       # 0.137
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def split_candidates(n, kind, m, rho, area_max, m_min, out):
     """Indices of the fluid particles with m / rho > area_max and m >= m_min into ``out``
     (as many as fit); returns how many there are."""
@@ -39,7 +39,7 @@ def split_candidates(n, kind, m, rho, area_max, m_min, out):
     return k
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _inside(c, lo, hi, wall_lo, wall_hi):
     """Reflect coordinate c back across a wall it lies beyond (lo/hi when that side is a
     wall)."""
@@ -50,7 +50,7 @@ def _inside(c, lo, hi, wall_lo, wall_hi):
     return c
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def split_particles(n, p, parents, count, next_id, box, walls):
     """Split ``parents[:count]`` (fluid particles 0..n-1) into seven daughters each: the
     parent becomes the centre daughter, the six others are written at n, n + 1, ... (the

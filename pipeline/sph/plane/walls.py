@@ -17,7 +17,7 @@ smoothing length, beta and concentrations are copied after the density solve
 from numba import njit
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _ghost(p, sc, g, i, gx, gy, sx, sy):
     p.x[g, 0] = gx
     p.x[g, 1] = gy
@@ -29,7 +29,7 @@ def _ghost(p, sc, g, i, gx, gy, sx, sy):
     sc.gsign[g, 1] = sy
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _mirrors(c, lo, hi, wall_lo, wall_hi, reach):
     """Along one axis: how many wall sides within ``reach`` of coordinate c mirror it (0, 1
     or 2) and the mirrored coordinates."""
@@ -48,7 +48,7 @@ def _mirrors(c, lo, hi, wall_lo, wall_hi, reach):
     return k, m0, m1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def make_ghosts(n, p, sc, box, walls, reach):
     """Append the ghosts after the ``n`` active particles; return their number (-1 when
     the storage is full). ``box`` = (x0, x1, y0, y1)."""
@@ -77,7 +77,7 @@ def make_ghosts(n, p, sc, box, walls, reach):
     return g - n
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def reflect_through_walls(n, p, box, walls):
     """Safety net: a fluid or buffer particle that crossed a wall side is reflected back
     (position and normal velocity); returns how many. (A buffer particle lies beyond an
@@ -106,7 +106,7 @@ def reflect_through_walls(n, p, box, walls):
     return count
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def mirror_walls(n, p, sc, box, walls, reach):
     """Reflect particles that crossed a wall, then make the ghosts: (reflected, ghosts)."""
     reflected = reflect_through_walls(n, p, box, walls)
