@@ -11,7 +11,9 @@ from ..sph.plane import walls as plane_walls
 
 class ChannelWalls:
     """Walls at x_min and/or x_max of a channel; a particle within ``reach_i`` of a wall
-    (twice its cap on h) is mirrored."""
+    (``sph.ghosts.wall_reach``: twice its cap on h at the start) is mirrored."""
+
+    MARGIN = 1.5
 
     def __init__(self, scene):
         x_min, x_max = (float(v) for v in scene.domain.x)
@@ -33,9 +35,10 @@ class ChannelWalls:
 
 
 class BoxWalls:
-    """Wall sides of a box (x0, x1, y0, y1); a particle within twice the largest smoothing
-    length (with a margin for its growth within the step) of a side is mirrored, and
-    across both sides near a corner."""
+    """Wall sides of a box (x0, x1, y0, y1); a particle within its ``reach_i``
+    (``sph.ghosts.wall_reach``) of a side, and within twice the largest smoothing length
+    with a margin for its growth within the step, is mirrored, and across both sides near
+    a corner."""
 
     MARGIN = 1.5
 

@@ -38,15 +38,17 @@ RIEMANN = 2
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def gather_pair_fields(n, n_all, order, p, sc, g, rho_w):
+def gather_pair_fields(n, n_all, order, p, sc, g, rho_w, pair_bed):
     """The fields of the pair loop in cell order (x and m are gathered already), with the
     per-particle factors 1/h, g/(2 rho_w beta) and the wave speed sqrt(g d) (ghosts
     included), so the loop does no division or square root per particle; and which slots
     hold fluid particles (not a wall ghost, ``>= n``, a buffer or an inactive one).
-    For the pair forms of the bed term, the free surface b + d (``sc.etas``: a wall ghost takes
-    the bed of the particle it mirrors) and the volume times rho_w, m rho_w / rho (``sc.vols``),
-    so the pairs do no division for them either."""
+    With ``pair_bed`` (a pair form of the bed term), the free surface b + d (``sc.etas``: a
+    wall ghost takes the bed of the particle it mirrors) and the volume times rho_w,
+    m rho_w / rho (``sc.vols``), so the pairs do no division for them either (and the
+    gather none for them without: its divisions are most of its time)."""
     gp = g / (2.0 * rho_w)
+    g_rw = g / rho_w
     inv_rw = 1.0 / rho_w
     v = p.v
     b = p.b
@@ -67,19 +69,15 @@ def gather_pair_fields(n, n_all, order, p, sc, g, rho_w):
     for idx in prange(n_all):
         j = order[idx]
         vs[idx] = v[j]
-        rhos[idx] = rho[j]
-        ihs[idx] = h[j]
-        pcs[idx] = beta[j]
-        etas[idx] = b[j] if j < n else b[src[j]]
+        r = rho[j]
+        rhos[idx] = r
+        ihs[idx] = 1.0 / h[j]
+        pcs[idx] = gp / beta[j]
+        css[idx] = math.sqrt(g_rw * r)
+        if pair_bed:
+            etas[idx] = (b[j] if j < n else b[src[j]]) + r * inv_rw
+            vols[idx] = ms[idx] / r * rho_w
         fluid_s[idx] = j < n and kind[j] == 0
-    # the factors in a second pass over the gathered values, which vectorises (the
-    # divisions and square roots in the gather did not: 5b at dx = 0.25 m, 20 us a step)
-    for idx in prange(n_all):
-        ihs[idx] = 1.0 / ihs[idx]
-        pcs[idx] = gp / pcs[idx]
-        css[idx] = math.sqrt(g * rhos[idx] / rho_w)
-        etas[idx] += rhos[idx] * inv_rw
-        vols[idx] = ms[idx] / rhos[idx] * rho_w
 
 
 #: iterations of the block loop per block (all but the first of each are empty): numba's

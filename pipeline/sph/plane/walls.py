@@ -51,7 +51,8 @@ def _mirrors(c, lo, hi, wall_lo, wall_hi, reach):
 @njit(cache=True, nogil=True, error_model="numpy")
 def make_ghosts(n, p, sc, box, walls, reach):
     """Append the ghosts after the ``n`` active particles; return their number (-1 when
-    the storage is full). ``box`` = (x0, x1, y0, y1)."""
+    the storage is full). ``box`` = (x0, x1, y0, y1); a particle within the lesser of
+    ``reach`` and its ``p.reach`` of a side is mirrored across it."""
     cap = p.x.shape[0]
     x0, x1, y0, y1 = box
     g = n
@@ -60,8 +61,9 @@ def make_ghosts(n, p, sc, box, walls, reach):
             continue
         xi = p.x[i, 0]
         yi = p.x[i, 1]
-        nx, mx0, mx1 = _mirrors(xi, x0, x1, walls[0], walls[1], reach)
-        ny, my0, my1 = _mirrors(yi, y0, y1, walls[2], walls[3], reach)
+        r_i = min(reach, p.reach[i])            # its own need (sph.ghosts.wall_reach)
+        nx, mx0, mx1 = _mirrors(xi, x0, x1, walls[0], walls[1], r_i)
+        ny, my0, my1 = _mirrors(yi, y0, y1, walls[2], walls[3], r_i)
         if g + nx + ny + nx * ny > cap:
             return -1
         for a in range(nx):
