@@ -64,7 +64,7 @@ def first_too_fast(n, kind, v, rho, g, rho_w, scale, factor):
 def healthy(n, kind, x, v, rho, g, rho_w, scale, factor):
     """Whether no particle fails ``first_bad_particle`` or ``first_too_fast``: one pass
     without an early exit or a branch (the tests combined with ``&`` and ``|``), which
-    vectorises; 5b at dx = 0.25 m, 8,000 particles: 4 us against 18 us for the two
+    vectorises; 5b at dx = 0.25 m, 8,000 particles: 5 us against 18 us for the two
     searches. ``first_too_fast``'s wave speeds of buffer particles are a branch taken only
     where open sections are."""
     s = _fastest_wave(n, kind, v, rho, g, rho_w, scale)

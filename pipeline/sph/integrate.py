@@ -74,8 +74,8 @@ def stable_dt(n, kind, h, rho, v, g, rho_w, cfl, du_max, dt_i):
     Two passes, each of which vectorises: the limits into the scratch ``dt_i``, then their
     least, taken on their bit patterns (non-negative doubles order as the integers their
     bits spell, and an integer min is exact in any order; a float min reduction vectorises
-    only under fast-math, which would lose the NaN). 5b at dx = 0.25 m: 7 us a step against
-    40 us for one scalar pass. The same at any thread count."""
+    only under fast-math, which would lose the NaN). 5b at dx = 0.25 m: 7-12 us a step
+    against 40 us for one scalar pass. The same at any thread count."""
     if n == 0:
         return 1e300
     for i in prange(n):
