@@ -12,8 +12,9 @@ resolution, so both figures come from the same machine in the same minutes.
 ``--paired`` runs the two trees at once instead, one pinned to each of two CPUs, then with
 the CPUs swapped (``bench/_trees.py``: a shared machine's speed drifts between minutes).
 Targets: >= 5e6 particle-steps/s on one core (issue 2), >= 1e7 (issue 10). Measured
-2026-12-25, d290490 against d4819dd, 5b at dx = 0.25 m: alternating 9.4e6-9.9e6 against
-8.3e6-9.8e6; paired 1.01e7 / 1.05e7 against 8.5e6 / 9.7e6.
+2026-12-25 against d4819dd, 5b at dx = 0.25 m: alternating, 9.4e6-9.9e6 against 9.0e6-9.8e6
+(1b36a3b's kernels, five alternations) and 7.6e6-9.6e6 against 7.9e6-9.0e6 (d290490, three);
+paired (d290490) 1.01e7 / 1.05e7 against 8.5e6 / 9.7e6.
 """
 import argparse
 import json
