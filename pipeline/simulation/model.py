@@ -208,7 +208,7 @@ class Model:
         bed_form = self.bed_form if self.use_bed else BED_POINT
         it = pair_pass(n, p.ng, st, sc, self.cells, self.g, self.rho_w, self.eta_visc,
                        self.dissipation, self.newton_tol, self.newton_max_iter, self.lattice_sum,
-                       bed_form, self.walls.MARGIN if self.walls else 0.0)
+                       bed_form, self.walls.image_margin if self.walls else 0.0)
         self.newton_iterations = max(self.newton_iterations, it)
         if self.use_bed and self.bed_form == BED_POINT:
             add_bed_slope(n, st, sc.acc, self.g)

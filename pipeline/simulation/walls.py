@@ -13,7 +13,8 @@ class ChannelWalls:
     """Walls at x_min and/or x_max of a channel; a particle within ``reach_i`` of a wall
     (``sph.ghosts.wall_reach``: twice its cap on h at the start) is mirrored."""
 
-    MARGIN = 1.5
+    #: margin of ``sph.ghosts.wall_reach`` (each particle's own reach, set by the pair pass)
+    image_margin = 1.5
 
     def __init__(self, scene):
         x_min, x_max = (float(v) for v in scene.domain.x)
@@ -41,6 +42,7 @@ class BoxWalls:
     a corner."""
 
     MARGIN = 1.5
+    image_margin = MARGIN
 
     def __init__(self, scene):
         d = scene.domain
@@ -132,6 +134,8 @@ class SegmentWalls:
     the run (also returned to the model, ``Model.wall_reflections``)."""
 
     MARGIN = 1.5
+    #: none: the scene-wide reach, on which the images' handling of thin solids depends
+    image_margin = 0.0
 
     def __init__(self, scene):
         d = scene.domain
