@@ -61,7 +61,8 @@ def main(argv=None):
         "cell_max_h": lambda: R.cell_max_h(n_all, st.h, cells),
         "gather_pair_fields": lambda: R.gather_pair_fields(n, n_all, cells.order, st, sc,
                                                            m.g, m.rho_w,
-                                                           bed_form != M.BED_POINT),
+                                                           bed_form != M.BED_POINT,
+                                                           m.lattice_sum),
         "pair force": lambda: R.internal_acceleration(n, n_all, st, sc, cells, m.g, m.rho_w,
                                                       m.eta_visc, m.dissipation, bed_form),
         "bed at particles": (lambda: M.bed_at_particles_plane(n, st, m.bottom))

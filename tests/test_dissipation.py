@@ -29,7 +29,7 @@ def _acc(p, sc, cells, n, mode, parts=None):
     if parts is not None:
         sc = sc._replace(acc_t=np.zeros((parts,) + sc.acc.shape), drho_t=np.zeros((parts, n)))
         cells = cells._replace(blocks=np.zeros(parts + 1, np.int64))
-    gather_pair_fields(n, n, cells.order, p, sc, G, RHO_W, False)  # the velocities since
+    gather_pair_fields(n, n, cells.order, p, sc, G, RHO_W, False, 1.0)  # the velocities since
     internal_acceleration(n, n, p, sc, cells, G, RHO_W, 0.01, mode, 0)
     return (p.x * 0 + sc.acc).reshape(n, -1).copy()
 

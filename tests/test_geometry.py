@@ -84,7 +84,7 @@ def _solve(p, sc, cells, n, d, parts=None):
     gather_sorted(n, cells.order, p.m, sc.ms)
     summation_density(n, n, p, sc, cells, 1e-12, 50, s)
     cell_max_h(n, p.h, cells)
-    gather_pair_fields(n, n, cells.order, p, sc, G, RHO_W, False)
+    gather_pair_fields(n, n, cells.order, p, sc, G, RHO_W, False, 1.0)
     internal_acceleration(n, n, p, sc, cells, G, RHO_W, 0.01, True, 0)
     return s
 

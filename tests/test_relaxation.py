@@ -69,12 +69,15 @@ def _relaxed(scene):
 
 @pytest.fixture(scope="module")
 def cliff():
-    return _relaxed(_cliff())
+    return _relaxed(_cliff(relax=40.0))
 
 
 def test_relaxed_lake_over_a_cliff_stays_still(cliff):
-    """Relaxed 20 s, then 20 s of free run: max |u| below 1e-10 m/s (measured 2.5e-12; the
+    """Relaxed 40 s, then 20 s of free run: max |u| below 1e-10 m/s (measured 1.2e-13; the
     round-off of the force sums, eps g d / h ~ 2e-13 m/s^2, over 20 s is 3e-12 m/s). The
+    kinetic damping has not reached this equilibrium after 20 s of relaxation (3.3e-8 m/s
+    in the free run since the pressure is divided by the lattice sum as the depth is,
+    ``sph.momentum.gather_pair_fields``; 2.5e-12 before), after 40 s or 80 s it has. The
     plain start reaches 3e-2 m/s at 1 s."""
     assert _free_run(cliff, 20.0) < 1e-10
 

@@ -96,9 +96,15 @@ water = [{x = [0.0, 200.0], depth = 0.1, velocity = -3.0}, {x = [200.0, 400.0], 
                                          ("onto_stream", ("rarefaction", "shock")),
                                          ("parting_dry", ("rarefaction", "rarefaction"))])
 def test_moving_states_judged_and_converging(tmp_path, case, waves):
-    """Measured L1 h at dx = 1 / 0.5 m, t = 10 s: colliding 0.0157 / 0.0083, parting 0.0090 /
-    0.0047, onto a stream 0.0122 / 0.0065, parting to a dry middle 0.035 / 0.018; star depth
-    within 7.6e-4 at 0.5 m; the onto-stream contact within 0.5 dx."""
+    """Measured L1 h at dx = 1 / 0.5 m, t = 10 s: colliding 0.0151 / 0.0076, parting 0.0092 /
+    0.0048, onto a stream 0.0121 / 0.0063, parting to a dry middle 0.035 / 0.018; the star
+    depth's relative error at dx = 1 / 0.5 / 0.25 m: colliding 6.0e-5 / 1.9e-5 / -8.7e-7,
+    onto a stream -2.9e-4 / -8.7e-5 / -2.2e-6, parting -6.8e-3 / -2.3e-3 / -2.7e-4 (first order:
+    the short middle between two fans), so each falls by more than 0.6 from dx = 1 to 0.5 m
+    and the first two are within 2e-3 at 0.5 m. (Before the pressure was divided by the
+    lattice sum S as the depth is, every wave ran sqrt(S) = 1.0017 fast: colliding -7.2e-4 /
+    -7.6e-4 / -7.8e-4, not converging; parting -5.2e-3 / -6.5e-4 / +1.4e-3, through zero.)
+    The onto-stream contact within 0.5 dx."""
     path = tmp_path / "riemann.toml"
     path.write_text(SCENES)
     rec = {}
@@ -110,6 +116,8 @@ def test_moving_states_judged_and_converging(tmp_path, case, waves):
     assert (fine["left_wave"], fine["right_wave"]) == waves
     assert fine["l1_h"] < 0.6 * coarse["l1_h"] and fine["l1_h"] < 0.02
     if case != "parting_dry":
+        assert abs(fine["h_star_rel_err"]) < 0.6 * abs(coarse["h_star_rel_err"])
+    if case in ("colliding", "onto_stream"):
         assert abs(fine["h_star_rel_err"]) < 2e-3
     if case == "onto_stream":
         assert abs(fine["contact_err_dx"]) < 1.0

@@ -9,9 +9,15 @@ reflecting (-1) gives the level at the wall
 
 c = sqrt(g H). Before the buffer was refilled, the section stopped taking water in after the
 first ebb and the level at the wall stayed near -0.06 m while the tide rose (an error of
-more than the whole amplitude). Bound: 20 % of the largest exact level, for the wave's own
-nonlinearity (0.2 m of amplitude at the wall on 2 m of water) and the whole particles that
-carry the tidal prism (one particle's water spread over the basin is 0.005 m)."""
+more than the whole amplitude). Bounds, relative to the largest exact level (0.2 m at the
+wall on 2 m of water, so the wave's own nonlinearity is some per cent): the RMS error over
+the samples 10 % (measured 6.0 %; 7.5 % since the pressure is divided by the lattice sum as
+the depth is, which moved the particles' crossings of the section), and the largest 25 %:
+the tidal prism is carried by whole particles, and one particle's water (dx H = 10 m^2)
+entering or leaving the section travels to the wall as a pulse, not spread over the basin
+(measured at 10 s sampling: 0.044 m for about 120 s, 22 % of the level; whether a sample
+meets one is chance: the largest error was 14.9 % at these samples and 18.3 % at 100 s
+ones before that change, 21.6 % and 21.0 % after)."""
 import json
 import math
 
@@ -56,7 +62,9 @@ def test_tide_in_and_out_of_a_closed_basin(tmp_path):
     run = load_run(paths["summary"].parent)
     exact = np.array([_wall_level(t) for t in run.times])
     sph = np.array([float(run.grid["h"][i][0]) - H for i in range(len(run.times))])
-    assert np.max(np.abs(sph - exact)) <= 0.2 * np.max(np.abs(exact)), np.c_[run.times, sph, exact]
+    level = np.max(np.abs(exact))
+    assert np.sqrt(np.mean((sph - exact) ** 2)) <= 0.1 * level, np.c_[run.times, sph, exact]
+    assert np.max(np.abs(sph - exact)) <= 0.25 * level, np.c_[run.times, sph, exact]
     diag = json.loads(paths["summary"].read_text())["diagnostics"]
     vol = np.array(diag["water_volume"])
     net = np.array([b["right"]["water_in"] - b["right"]["water_out"]

@@ -46,11 +46,12 @@ def _dw(r, h):
 def test_pressure_plus_bed_is_a_difference_of_the_surface(form):
     """On disordered particles (positions +-0.03 m, reference densities +-10 %, so h and
     beta vary) over the cliff, the model's acceleration without viscosity is
-    -g sum_j V_j (eta_j - eta_i) K_ij, K_ij = (grad W(h_i) / beta_i + grad W(h_j) / beta_j) / 2,
-    for the "surface" form, and that divided by the pair moment M_i = sum_j V_j K_ij
-    (x_j - x_i) for the "corrected" one, computed here independently from the model's rho,
-    h, beta and b (to 1e-9 relative: the sums' round-off), so a level surface is still
-    whatever the particles' positions (and the corrected form is exact for a linear one)."""
+    -g sum_j V_j (eta_j - eta_i) K_ij, K_ij = (grad W(h_i) / beta_i + grad W(h_j) / beta_j) / (2 S),
+    for the "surface" form (S the lattice sum the density is divided by), and that divided
+    by the pair moment M_i = sum_j V_j K_ij (x_j - x_i) for the "corrected" one, computed
+    here independently from the model's rho, h, beta and b (to 1e-9 relative: the sums'
+    round-off), so a level surface is still whatever the particles' positions (and the
+    corrected form is exact for a linear one)."""
     sim = Simulation(_cliff(form, artificial_viscosity=False), progress=False)
     m = sim.model
     p = m.p
@@ -66,7 +67,7 @@ def test_pressure_plus_bed_is_a_difference_of_the_surface(form):
     for i in range(20, 80):                      # away from the walls' images
         r = x[i] - x
         j = (r != 0.0) & (np.abs(r) < 2.0 * np.maximum(h[i], h))
-        k = 0.5 * (_dw(r[j], h[i]) / beta[i] + _dw(r[j], h[j]) / beta[j])
+        k = 0.5 * (_dw(r[j], h[i]) / beta[i] + _dw(r[j], h[j]) / beta[j]) / m.lattice_sum
         a = -g * np.sum(vol[j] * (eta[j] - eta[i]) * k)
         if form == "corrected":
             a /= np.sum(vol[j] * k * (x[j] - x[i]))
@@ -152,16 +153,14 @@ def _slope_acceleration(form, dim):
 @pytest.mark.parametrize("dim", [1, 2])
 def test_corrected_form_gives_the_exact_slope_force(dim):
     """Uniform water on a uniform slope: the corrected form gives a = g S to round-off at
-    every particle away from the end walls (the uncorrected surface form: 1.003466 in 1D,
-    0.999757 on the 2D lattice; its pair sum of bed differences is not first-order consistent,
-    which is what made it fail the matrix's slope rows, bound 1e-3 on u(t); the point form
-    1.000029, the pressure's residual on the lattice)."""
-    ax, ay = _slope_acceleration("corrected", dim)
-    np.testing.assert_allclose(ax, 1.0, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(ay, 0.0, rtol=0, atol=1e-9)
-    if dim == 1:
-        ax_s, _ = _slope_acceleration("surface", dim)
-        assert np.max(np.abs(ax_s - 1.0)) > 1e-3
+    every particle away from the end walls, and so does the surface form since its pair
+    sum is divided by the lattice sum S as the density is (before, 1.003466 = S in 1D and
+    0.999757 on the 2D lattice, which made it fail the matrix's slope rows, bound 1e-3 on
+    u(t)); the point form 1.000029 in 1D, the pressure's residual on the lattice."""
+    for form in ("corrected", "surface"):
+        ax, ay = _slope_acceleration(form, dim)
+        np.testing.assert_allclose(ax, 1.0, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(ay, 0.0, rtol=0, atol=1e-9)
 
 
 def test_corrected_lake_over_a_cliff_from_a_plain_start():

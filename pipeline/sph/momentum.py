@@ -38,16 +38,22 @@ RIEMANN = 2
 
 
 @njit(cache=True, nogil=True, error_model="numpy", parallel=True)
-def gather_pair_fields(n, n_all, order, p, sc, g, rho_w, pair_bed):
+def gather_pair_fields(n, n_all, order, p, sc, g, rho_w, pair_bed, lattice_sum):
     """The fields of the pair loop in cell order (x and m are gathered already), with the
-    per-particle factors 1/h, g/(2 rho_w beta) and the wave speed sqrt(g d) (ghosts
+    per-particle factors 1/h, g/(2 rho_w beta S) and the wave speed sqrt(g d) (ghosts
     included), so the loop does no division or square root per particle; and which slots
     hold fluid particles (not a wall ghost, ``>= n``, a buffer or an inactive one).
+    S = ``lattice_sum`` (``kernels.lattice_sum``) divides the pressure as it divides the
+    density (``density``): the depth is the kernel sum over S, so the force that is the
+    gradient of that depth's energy, sum_i m_i g rho_i / (2 rho_w), is the raw pair
+    force over S. With the raw force long waves ran at sqrt(S g d), 0.17 % fast at
+    h = 1.3 dx on a line (``compare.dispersion``: c / sqrt(g d) -> 1 as k -> 0 with S).
+    The continuity rate (``sc.drho`` via ``pcs``) is then that of the depth over S too.
     With ``pair_bed`` (a pair form of the bed term), the free surface b + d (``sc.etas``: a
     wall ghost takes the bed of the particle it mirrors) and the volume times rho_w,
     m rho_w / rho (``sc.vols``), so the pairs do no division for them either (and the
     gather none for them without: its divisions are most of its time)."""
-    gp = g / (2.0 * rho_w)
+    gp = g / (2.0 * rho_w * lattice_sum)
     g_rw = g / rho_w
     inv_rw = 1.0 / rho_w
     v = p.v
@@ -151,7 +157,7 @@ def internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, dissipation, be
     mode = np.int64(dissipation)
     av = 1.0 if mode == VISCOSITY else 0.0
     riemann = mode == RIEMANN
-    inv_gp = 2.0 * rho_w / g           # pc = g / (2 rho_w beta): drho needs 1 / beta
+    inv_gp = 2.0 * rho_w / g           # pc = g / (2 rho_w beta S): drho is the rate of rho = sum / S
     eta2 = eta * eta
     x = p.x
     dm = dim(x)

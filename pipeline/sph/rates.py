@@ -27,6 +27,7 @@ def pair_pass(n, ng, p, sc, cells, g, rho_w, eta, viscosity, tol, max_iter, latt
     cell_max_h(n_all, p.h, cells)
     if wall_margin > 0.0:
         wall_reach(n, p, cells, wall_margin)
-    gather_pair_fields(n, n_all, cells.order, p, sc, g, rho_w, bed_form != BED_POINT)
+    gather_pair_fields(n, n_all, cells.order, p, sc, g, rho_w, bed_form != BED_POINT,
+                       lattice_sum)
     internal_acceleration(n, n_all, p, sc, cells, g, rho_w, eta, viscosity, bed_form)
     return it
