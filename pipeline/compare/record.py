@@ -54,6 +54,10 @@ def common_record(run: Run, i: int, t: float, exact) -> dict:
         "exact": exact,
         "t": float(t),
         "dx": float(p.get("numerics", {}).get("dx", math.nan)),
+        # the numerics a resolution curve holds fixed (time to accuracy keeps curves of
+        # other smoothing lengths and step sizes apart)
+        "h_factor": float(p.get("numerics", {}).get("h_factor", math.nan)),
+        "cfl": float(p.get("numerics", {}).get("cfl", math.nan)),
         "grid_dx": float(p.get("output", {}).get("grid_dx", math.nan)),
         "L": _length(p),
         "n_particles": diag.get("n_particles"),

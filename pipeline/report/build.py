@@ -166,6 +166,15 @@ def build_reports(profile="default", data_dir="data", out_dir="reports", *,
         parts.append(f'<h2>Extremes matrix</h2><p><a href="{html.escape(rel(ext_page, out_dir))}">'
                      "Small scenes at the edges of the method's range, each with its check and "
                      f"result</a>: {html.escape(ext_head)}.</p>")
+    disp_lines = []
+    if spec.get("dispersion", True):
+        from .dispersion_page import dispersion_page
+
+        disp, disp_lines = dispersion_page(out_dir, log)
+        parts.append(f'<h2>Wave speed on the particle lattice</h2><p><a href="'
+                     f'{html.escape(rel(disp, out_dir))}">The speed of small waves against '
+                     "sqrt(g d) by the linear analysis of the model, beside the solver's own "
+                     "standing waves, and the step's linear stability limit</a></p>")
     cal_lines = []
     if spec.get("calibration", True):
         from .calibration import calibration_page
@@ -191,7 +200,8 @@ def build_reports(profile="default", data_dir="data", out_dir="reports", *,
     if ext_lines:
         sens_lines += ["## Extremes matrix", "", *ext_lines, ""]
     md = summary_markdown(profile_name, spec.get("description", ""), stamp, total_s, run_s,
-                          case_heads, sweep_heads, sens_lines, cal_lines, failed, out_dir, log)
+                          case_heads, sweep_heads, sens_lines, cal_lines, failed, out_dir, log,
+                          dispersion_lines=disp_lines)
     write(out_dir / "SUMMARY.md", md, log)
     total_s = time.perf_counter() - t_start
     log(f"reports built in {total_s:.1f} s: {index}")

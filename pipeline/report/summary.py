@@ -39,20 +39,35 @@ def trade_table(sweep_heads) -> pd.DataFrame:
     together; a sweep at one dx, such as the CFL sweep, is not a resolution curve)."""
     from .peers import case_trade
 
+    parts = []
+    for (scenario, case, hf, cfl), cdf in case_curves(sweep_heads).items():
+        tab = case_trade(cdf)
+        if not tab.empty:
+            if np.isfinite(hf) and np.isfinite(cfl):
+                tab["sph_case"] = tab["sph_case"] + f" (h = {hf:g} dx, CFL {cfl:g})"
+            parts.append(tab)
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+
+
+def case_curves(sweep_heads) -> dict:
+    """The records of every sweep that varies dx, per (scenario, case, h_factor, cfl):
+    one resolution curve per case and fixed numerics (a sweep at one dx, such as the CFL
+    sweep, is not a resolution curve; records made before h_factor and cfl were recorded
+    have NaN there and form one curve)."""
     by_case: dict = {}
     for s in sweep_heads:
         for case, c in s["cases"].items():
             rec = c.get("records")
             if rec is None or rec.empty or rec["dx"].nunique() < 2:
                 continue
-            by_case.setdefault((s["scenario"], case), []).append(rec)
-    parts = []
-    for recs in by_case.values():
-        cdf = pd.concat(recs, ignore_index=True).drop_duplicates(["key", "t"])
-        tab = case_trade(cdf)
-        if not tab.empty:
-            parts.append(tab)
-    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+            rec = rec.copy()
+            for col in ("h_factor", "cfl"):
+                if col not in rec:
+                    rec[col] = np.nan
+            for (hf, cfl), g in rec.groupby(["h_factor", "cfl"], dropna=False, sort=True):
+                by_case.setdefault((s["scenario"], case, float(hf), float(cfl)), []).append(g)
+    return {k: pd.concat(v, ignore_index=True).drop_duplicates(["key", "t"])
+            for k, v in by_case.items()}
 
 
 def _ratio(r) -> str:
@@ -190,7 +205,8 @@ def _self_2d_line(case, c, sd, out_dir, base, log) -> str:
 
 
 def summary_markdown(profile_name, description, stamp, total_s, run_s, case_heads,
-                     sweep_heads, sens_lines, cal_lines, failed, out_dir, log) -> str:
+                     sweep_heads, sens_lines, cal_lines, failed, out_dir, log,
+                     dispersion_lines=()) -> str:
     md = [f"# Reports, profile `{profile_name}`", "", description, "",
           f"Built {stamp}; total build time {total_s:.1f} s (runs {run_s:.1f} s). Every record: "
           "[metrics.csv](metrics.csv); every run: [runs.csv](runs.csv); pages: "
@@ -199,6 +215,11 @@ def summary_markdown(profile_name, description, stamp, total_s, run_s, case_head
 
     md += trade_lines(sweep_heads, out_dir, log,
                       (PROFILES.get(profile_name) or {}).get("trade_note", ""))
+    from .targets import budget_lines, target_lines
+
+    curves = case_curves(sweep_heads)
+    md += target_lines(curves, budget_lines(curves))
+    md += list(dispersion_lines)
     md += ["## Cases", ""]
     for h in case_heads:
         md += case_lines(h)

@@ -1,0 +1,198 @@
+"""SUMMARY.md's section on the speed-accuracy targets (issue 10): for each peer entry of
+``data/report/peers.toml`` with a ``target`` table, every SPH resolution curve of the
+case (one per smoothing length and CFL) against the named peer scheme at the target's
+error levels, whether it is met and by how much; where a curve reaches the level between
+two runs, what the ratio is made of (particles against cells, steps against steps, cost
+of a particle-step against a cell-step, interpolated log-log at the level as the times
+are), and for a Stoker case where the error of the run nearest the level sits.
+
+    [sweep.target]                       # or [case.target]
+    levels = [2e-4]                      # error levels of the peers' metric
+    peer = "pyclaw classic-MC"           # a scheme of the peers' table, or "best"
+    within = 10.0                        # met where SPH time / peer time <= within
+    text = "5b within 10x of PyClaw MC at 2e-4"
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from ..compare.trade import best_peer, envelope, peer_reaches, time_to_reach
+from .layout import fmt
+
+
+def _entry(case_letter):
+    from .peers import PEER_MATCH, _case_entries
+
+    if case_letter in PEER_MATCH:
+        return PEER_MATCH[case_letter]
+    return next((e for e in _case_entries() if e["case"] == case_letter), None)
+
+
+def _at_level(ours, col, level):
+    """``col`` of our envelope interpolated log-log in the error at ``level`` (the runs
+    that bracket it), or NaN."""
+    e, w, _ = envelope(ours["err"], ours["wall_s"])
+    pts = ours.set_index("wall_s")
+    if e.size < 2 or not (e[-1] <= level < e[0]):
+        return math.nan
+    k = int(np.argmax(e <= level))
+    v0, v1 = float(pts.loc[w[k - 1], col]), float(pts.loc[w[k], col])
+    if not (v0 > 0 and v1 > 0):
+        return math.nan
+    f = (math.log(level) - math.log(e[k - 1])) / (math.log(e[k]) - math.log(e[k - 1]))
+    return math.exp(math.log(v0) + f * (math.log(v1) - math.log(v0)))
+
+
+def _peer_at_level(rows, level, quantity):
+    """cells, steps and wall of the peer scheme's rows interpolated at ``level``."""
+    g = rows.sort_values("wall_s")
+    e, w, n = envelope(g[quantity], g["wall_s"], g["n_cells"])
+    if e.size < 2 or not (e[-1] <= level < e[0]):
+        return {}
+    k = int(np.argmax(e <= level))
+    f = (math.log(level) - math.log(e[k - 1])) / (math.log(e[k]) - math.log(e[k - 1]))
+    lerp = lambda a, b: math.exp(math.log(a) + f * (math.log(b) - math.log(a)))  # noqa: E731
+    steps = g.set_index("wall_s")["n_steps"] if "n_steps" in g else None
+    out = {"cells": lerp(n[k - 1], n[k]), "wall": lerp(w[k - 1], w[k])}
+    if steps is not None and steps.loc[w[k - 1]] > 0 and steps.loc[w[k]] > 0:
+        out["steps"] = lerp(float(steps.loc[w[k - 1]]), float(steps.loc[w[k]]))
+    return out
+
+
+def curve_target_rows(cdf: pd.DataFrame, label: str) -> list[dict]:
+    """The target rows of one SPH resolution curve (``cdf``: one case's records at fixed
+    numerics), or [] where its peer entry names no target."""
+    from .peers import _peer_name, trade_match
+
+    m = trade_match(cdf)
+    tgt = (_entry(m["case"]) or {}).get("target") if m else None
+    if not tgt:
+        return []
+    ours = cdf[np.isclose(cdf["t"].astype(float), m["t"])].drop_duplicates("key")
+    ours = ours.assign(err=ours[m["ours"]].astype(float), wall_s=ours["wall_s"].astype(float))
+    peers = m["peers"]
+    want = tgt.get("peer", "best")
+    rows = []
+    for level in tgt.get("levels", [tgt.get("level")]):
+        reach = time_to_reach(ours["err"], ours["wall_s"], level, ours["dx"])
+        reaches = peer_reaches(peers, m["quantity"], level)
+        if want == "best":
+            peer = best_peer(reaches)
+        else:
+            named = reaches[reaches.apply(_peer_name, axis=1) == want] if not reaches.empty \
+                else reaches
+            peer = named.iloc[0].to_dict() if not named.empty else None
+        row = {"case": label, "target": tgt.get("text", ""), "level": level,
+               "within": float(tgt["within"]), "peer": want if peer is None else
+               _peer_name(peer), "sph_s": reach.time, "sph_status": reach.status,
+               "sph_best_error": reach.best_error,
+               "peer_s": math.nan if peer is None else float(peer["time"]),
+               "peer_status": "no_points" if peer is None else peer["status"]}
+        ok = reach.status == "interpolated" and row["peer_status"] == "interpolated"
+        row["ratio"] = reach.time / row["peer_s"] if ok else math.nan
+        row["met"] = (bool(row["ratio"] <= row["within"]) if ok else
+                      (True if reach.status == "at_cheapest" and row["peer_status"] ==
+                       "interpolated" and reach.time <= row["within"] * row["peer_s"] else None))
+        if ok:
+            prow = peers[peers.apply(_peer_name, axis=1) == row["peer"]]
+            fv = _peer_at_level(prow, level, m["quantity"])
+            row.update(sph_particles=_at_level(ours, "n_particles", level),
+                       sph_steps=_at_level(ours, "steps", level),
+                       peer_cells=fv.get("cells", math.nan),
+                       peer_steps=fv.get("steps", math.nan))
+        rows.append(row)
+    return rows
+
+
+def _why(r) -> str:
+    n, s = r.get("sph_particles", math.nan), r.get("sph_steps", math.nan)
+    c, q = r.get("peer_cells", math.nan), r.get("peer_steps", math.nan)
+    if not all(np.isfinite(v) and v > 0 for v in (n, s, c, q)):
+        return ""
+    ns_sph = r["sph_s"] / (n * s) * 1e9
+    ns_fv = r["peer_s"] / (c * q) * 1e9
+    return (f" Made of: {fmt(n, '.0f')} particles against {fmt(c, '.0f')} cells "
+            f"({fmt(n / c, '.2g')}x), {fmt(s, '.0f')} steps against {fmt(q, '.0f')} "
+            f"({fmt(s / q, '.2g')}x), {fmt(ns_sph, '.3g')} ns a particle-step against "
+            f"{fmt(ns_fv, '.3g')} ns a cell-step ({fmt(ns_sph / ns_fv, '.2g')}x).")
+
+
+def target_lines(curves: dict, budgets=None) -> list[str]:
+    """SUMMARY.md lines: one per curve and level with a target; ``curves`` as
+    :func:`pipeline.report.summary.case_curves`, ``budgets`` {case label: line}."""
+    from .peers import rec_name
+
+    rows = []
+    for (scenario, case, hf, cfl), cdf in curves.items():
+        label = rec_name(cdf) + (f" (h = {hf:g} dx, CFL {cfl:g})"
+                                 if np.isfinite(hf) and np.isfinite(cfl) else "")
+        rows += curve_target_rows(cdf, label)
+    if not rows:
+        return []
+    lines = ["## Speed-accuracy targets (issue 10)", "",
+             "Each SPH resolution curve of a case with a target, against the named peer "
+             "scheme, at the target's error levels (times read off the curves as in the "
+             "table above). Where a target is not met, by how much and what the ratio is "
+             "made of (at the level, interpolated log-log between the runs that bracket it).",
+             ""]
+    for target, g in pd.DataFrame(rows).groupby("target", sort=False):
+        lines.append(f"- **{target}**")
+        recs = g.to_dict("records")
+        for r in recs:
+            if np.isfinite(r["ratio"]):
+                verdict = ("met" if r["met"] else
+                           f"not met: {fmt(r['ratio'] / r['within'], '.2g')}x the bound")
+                lines.append(f"  - {r['case']} at {fmt(r['level'], 'g')}: SPH "
+                             f"{fmt(r['sph_s'], '.3g')} s, {r['peer']} "
+                             f"{fmt(r['peer_s'], '.3g')} s, ratio {fmt(r['ratio'], '.3g')} "
+                             f"(bound {fmt(r['within'], 'g')}): {verdict}." + _why(r))
+            else:
+                lines.append(f"  - {r['case']} at {fmt(r['level'], 'g')}: SPH "
+                             f"{r['sph_status'].replace('_', ' ')} "
+                             f"({fmt(r['sph_s'], '.3g')} s; best error "
+                             f"{fmt(r['sph_best_error'], '.3g')}), {r['peer']} "
+                             f"{r['peer_status'].replace('_', ' ')} "
+                             f"({fmt(r['peer_s'], '.3g')} s): "
+                             + ("met (a bound)." if r["met"] else "no ratio at this level."))
+        for case in dict.fromkeys(r["case"] for r in recs):
+            if budgets and case in budgets:
+                lines.append(f"  - {case}: {budgets[case]}")
+    return lines + [""]
+
+
+def budget_lines(curves: dict) -> dict:
+    """{curve label: line} for the curves of a Stoker case with a target: where the error
+    of the run nearest the target's first level sits (``compare.budget``)."""
+    from ..compare.budget import stoker_budget
+    from .peers import rec_name, trade_match
+
+    out = {}
+    for (scenario, case, hf, cfl), cdf in curves.items():
+        m = trade_match(cdf)
+        tgt = (_entry(m["case"]) or {}).get("target") if m else None
+        if not tgt or cdf["exact"].iloc[0] != "stoker" or "run_dir" not in cdf:
+            continue
+        level = float(tgt.get("levels", [tgt.get("level")])[0])
+        ours = cdf[np.isclose(cdf["t"].astype(float), m["t"])]
+        err = ours[m["ours"]].astype(float)
+        ok = np.isfinite(err) & (err > 0)
+        if not ok.any():
+            continue
+        r = ours[ok].iloc[int(np.argmin(np.abs(np.log(err[ok] / level))))]
+        b = stoker_budget(r["run_dir"], m["t"])
+        if b is None:
+            continue
+        label = rec_name(cdf) + (f" (h = {hf:g} dx, CFL {cfl:g})"
+                                 if np.isfinite(hf) and np.isfinite(cfl) else "")
+        shares = ", ".join(f"{k} {fmt(100 * b[k], '.0f')} %" for k in
+                           ("rarefaction head", "rarefaction tail", "contact", "shock",
+                            "elsewhere"))
+        out[label] = (f"where the depth error of its run at dx = {fmt(r['dx'], 'g')} m "
+                      f"({fmt(float(r[m['ours']]), '.3g')}) sits, by the nearest wave within "
+                      f"{fmt(b['width'], 'g')} m: {shares} (the share at the rarefaction "
+                      "head is mostly the precursor of the waves the lattice carries faster "
+                      "than sqrt(g d): 'Wave speed on the particle lattice' below).")
+    return out
