@@ -20,7 +20,7 @@ def _curve(scale=1.0):
         "key": [f"k{i}" for i in range(DX.size)], "t": 50.0, "exact": "stoker",
         "L": 2000.0, "dx": DX, "l1_h_domain_mean": scale * 9e-4 * DX / 2.0,
         "wall_s": 0.1 * (2.0 / DX) ** 2, "n_particles": 2000.0 / DX,
-        "steps": 500.0 * 2.0 / DX, "case": "wet_bed", "scenario": "case5_dambreak"})
+        "steps_to_output": 500.0 * 2.0 / DX, "case": "wet_bed", "scenario": "case5_dambreak"})
 
 
 def _mc_time(level):

@@ -41,6 +41,14 @@ def wall_at_output(run: Run, i: int) -> dict:
     return {"wall_s": total, "wall_s_files": math.nan, "wall_s_source": "whole run"}
 
 
+def _steps_to_output(diag, i, n_times):
+    at = diag.get("steps_at_output")
+    if at is not None and len(at) == n_times:
+        return int(at[i])
+    last = i == n_times - 1 and diag.get("steps") is not None
+    return int(diag["steps"]) if last else math.nan
+
+
 def common_record(run: Run, i: int, t: float, exact) -> dict:
     """Identity, cost, mass and C-range fields of output ``i`` (time ``t``) of ``run``."""
     s = run.summary
@@ -62,6 +70,9 @@ def common_record(run: Run, i: int, t: float, exact) -> dict:
         "L": _length(p),
         "n_particles": diag.get("n_particles"),
         "steps": diag.get("steps"),
+        # steps taken to this output time (runs made before they were recorded: the whole
+        # run's where it has one output, else NaN)
+        "steps_to_output": _steps_to_output(diag, i, len(run.times)),
         "wall_s_run": diag.get("wall_s"),
         "terms": ", ".join(s.get("terms") or []),
     }

@@ -71,6 +71,8 @@ def curve_target_rows(cdf: pd.DataFrame, label: str) -> list[dict]:
     tgt = (_entry(m["case"]) or {}).get("target") if m else None
     if not tgt:
         return []
+    if "Du" in cdf and (cdf["Du"].fillna(0.0) > 0).any():
+        return []                    # diffusion's cost: not the peers' scene (Du = 0)
     ours = cdf[np.isclose(cdf["t"].astype(float), m["t"])].drop_duplicates("key")
     ours = ours.assign(err=ours[m["ours"]].astype(float), wall_s=ours["wall_s"].astype(float))
     peers = m["peers"]
@@ -100,7 +102,7 @@ def curve_target_rows(cdf: pd.DataFrame, label: str) -> list[dict]:
             prow = peers[peers.apply(_peer_name, axis=1) == row["peer"]]
             fv = _peer_at_level(prow, level, m["quantity"])
             row.update(sph_particles=_at_level(ours, "n_particles", level),
-                       sph_steps=_at_level(ours, "steps", level),
+                       sph_steps=_at_level(ours, "steps_to_output", level),
                        peer_cells=fv.get("cells", math.nan),
                        peer_steps=fv.get("steps", math.nan))
         rows.append(row)
@@ -175,6 +177,8 @@ def budget_lines(curves: dict) -> dict:
         tgt = (_entry(m["case"]) or {}).get("target") if m else None
         if not tgt or cdf["exact"].iloc[0] != "stoker" or "run_dir" not in cdf:
             continue
+        if "Du" in cdf and (cdf["Du"].fillna(0.0) > 0).any():
+            continue
         level = float(tgt.get("levels", [tgt.get("level")])[0])
         ours = cdf[np.isclose(cdf["t"].astype(float), m["t"])]
         err = ours[m["ours"]].astype(float)
@@ -192,7 +196,20 @@ def budget_lines(curves: dict) -> dict:
                             "elsewhere"))
         out[label] = (f"where the depth error of its run at dx = {fmt(r['dx'], 'g')} m "
                       f"({fmt(float(r[m['ours']]), '.3g')}) sits, by the nearest wave within "
-                      f"{fmt(b['width'], 'g')} m: {shares} (the share at the rarefaction "
-                      "head is mostly the precursor of the waves the lattice carries faster "
-                      "than sqrt(g d): 'Wave speed on the particle lattice' below).")
+                      f"{fmt(b['width'], 'g')} m: {shares}{_lead_note(hf)}.")
     return out
+
+
+def _lead_note(h_factor) -> str:
+    """What the linear analysis says of waves ahead of a rarefaction head at this h."""
+    from ..compare.dispersion import fastest_wave
+
+    if not np.isfinite(h_factor):
+        return ""
+    k, c = fastest_wave(float(h_factor), 1)
+    if c > 1.001:
+        return (f" (at h = {h_factor:g} dx the lattice carries waves up to "
+                f"{fmt(100 * (c - 1), '.2g')} % faster than sqrt(g d), at k dx = "
+                f"{fmt(k, '.2f')}: they run ahead of the rarefaction head as a precursor; "
+                "'Wave speed on the particle lattice' below)")
+    return f" (at h = {h_factor:g} dx no lattice wave is faster than sqrt(g d))"

@@ -48,6 +48,7 @@ class Diagnostics:
             d.setdefault("merged_by_output", []).append(int(sim.merging.count))
         d.setdefault("n_fluid", []).append(int(f.sum()))
         d.setdefault("wall_s_at_output", []).append(_time.perf_counter() - sim.wall0)
+        d.setdefault("steps_at_output", []).append(int(sim.step))
         # of which in writing files (the writers of earlier outputs, checkpoints): the
         # difference is the solve time, what the finite-volume peers' wall_s measures
         d.setdefault("files_wall_s_at_output", []).append(float(getattr(sim, "files_wall", 0.0)))
