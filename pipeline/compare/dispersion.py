@@ -25,7 +25,7 @@ sheds outrun it and stand ahead of it as a precursor (5b at dx = 1 m, t = 50 s: 
 depth over 20 m ahead of the rarefaction head, a third of its domain-mean depth error). At
 h = 1.0 dx on a line no wave is faster than sqrt(g d). In a plane the square lattice is
 anisotropic: at h = 1.3 dx long waves run 0.8 % fast along a lattice axis and 1.8 % along
-its diagonal. Artificial viscosity, acting in compression only, is not part of the linear
+its diagonal (at the plane's default 1.2 dx, 1.8 % and 1.1 %). Artificial viscosity, acting in compression only, is not part of the linear
 analysis, nor is the pair form of the bed term, which replaces the pressure where a scene
 has a bed (``tests/test_dispersion.py`` checks the analysis against the solver's own
 standing waves, flat bed, viscosity off).

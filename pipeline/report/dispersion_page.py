@@ -12,6 +12,8 @@ from .layout import fmt, img, page, write
 
 #: smoothing lengths shown on a line (the paper's 1.3 among them)
 H_FACTORS = (1.0, 1.2, 1.3, 1.5)
+#: smoothing lengths shown in a plane (its default 1.2 and the scenes' 1.3)
+PLANE_FACTORS = (1.2, 1.3)
 #: (h_factor, lattice mode of 128, dim) of the solver's standing waves beside the curves
 SOLVER_POINTS = ((1.3, 4, 1), (1.3, 8, 1), (1.3, 16, 1), (1.3, 24, 1), (1.0, 8, 1),
                  (1.0, 16, 1), (1.3, 2, 2), (1.3, 8, 2))
@@ -33,10 +35,11 @@ def dispersion_table() -> pd.DataFrame:
         add(f"line, h = {hf:g} dx", hf, 1, "x", k, c, "analysis")
     k, c = dispersion_curve(1.3, 1, 64, fixed_h=True)
     add("line, h = 1.3 dx held fixed (not the model)", 1.3, 1, "x", k, c, "analysis, fixed h")
-    k, c = dispersion_curve(1.3, 2, 64)
-    add("plane, h = 1.3 dx, along x", 1.3, 2, "x", k, c, "analysis")
-    k, c = dispersion_curve(1.3, 2, 32, direction=(1, 1), modes=range(1, 13))
-    add("plane, h = 1.3 dx, along the diagonal", 1.3, 2, "diagonal", k, c, "analysis")
+    for hf in PLANE_FACTORS:
+        k, c = dispersion_curve(hf, 2, 64)
+        add(f"plane, h = {hf:g} dx, along x", hf, 2, "x", k, c, "analysis")
+        k, c = dispersion_curve(hf, 2, 32, direction=(1, 1), modes=range(1, 13))
+        add(f"plane, h = {hf:g} dx, along the diagonal", hf, 2, "diagonal", k, c, "analysis")
     for hf, mode, dim in SOLVER_POINTS:
         k, c = standing_wave_speed(hf, mode, 64, dim)
         name = f"line, h = {hf:g} dx" if dim == 1 else f"plane, h = {hf:g} dx, along x"
@@ -101,11 +104,13 @@ def dispersion_page(out_dir, log):
         r = fastest[curve]
         return f"{fmt(r['c_over_sqrt_gd'], '.4f')} at k dx = {fmt(r['k_dx'], '.2f')}"
 
-    plane_x = df[(df["curve"] == "plane, h = 1.3 dx, along x") & (df["source"] == "analysis")]
-    plane_d = df[(df["curve"] == "plane, h = 1.3 dx, along the diagonal")
-                 & (df["source"] == "analysis")]
-    long_x = plane_x["c_over_sqrt_gd"].iloc[0]
-    long_d = plane_d["c_over_sqrt_gd"].iloc[0]
+    def first(curve):
+        a = df[(df["curve"] == curve) & (df["source"] == "analysis")].iloc[0]
+        return f"{fmt(a['c_over_sqrt_gd'], '.4f')} at k dx = {fmt(a['k_dx'], '.2f')}"
+
+    plane = "; ".join(f"h = {hf:g} dx: {first(f'plane, h = {hf:g} dx, along x')} along a "
+                      f"lattice axis, {first(f'plane, h = {hf:g} dx, along the diagonal')} "
+                      "along its diagonal" for hf in PLANE_FACTORS)
     line = [f"h = {hf:g} dx: {lead(f'line, h = {hf:g} dx')}" for hf in H_FACTORS]
     text = (
         "The model's particles move in the potential of their summation depth (variational "
@@ -117,10 +122,8 @@ def dispersion_page(out_dir, log):
         "At the paper's h = 1.3 dx a rarefaction head or a bore sheds such waves, which "
         "outrun it and stand ahead of it as a precursor (SUMMARY.md's error budget of 5b "
         "shows what it costs). At h = 1.0 dx on a line no wave is faster than sqrt(g d). "
-        f"In a plane the square lattice is anisotropic: at h = 1.3 dx waves of k dx = "
-        f"{fmt(plane_x['k_dx'].iloc[0], '.2f')} run at {fmt(long_x, '.4f')} sqrt(g d) along "
-        f"a lattice axis and at k dx = {fmt(plane_d['k_dx'].iloc[0], '.2f')} at "
-        f"{fmt(long_d, '.4f')} along its diagonal (flat bed; where a scene has a bed the pair form of the bed term "
+        f"In a plane the square lattice is anisotropic, and even long waves are not at "
+        f"sqrt(g d) (c / sqrt(g d) of the longest waves shown): {plane} (flat bed; where a scene has a bed the pair form of the bed term "
         "replaces the pressure, and this analysis does not cover it). The solver's own "
         "standing waves (a closed basin, amplitude 1e-4 m/s, CFL 0.05, viscosity off) "
         f"agree with the analysis to {fmt(gap, '.1e')} of sqrt(g d). "
