@@ -12,11 +12,12 @@ is 1 on a uniform lattice. Both sums are divided by ``lattice_sum`` (S of
 ``kernels.lattice_sum``: 1.00347 for h = 1.3 dx), so the depth of uniform water on the initial
 lattice is exact instead of 0.35 % high (going past the paper: it removed the 0.34 % error of
 the Stoker middle depth). The pair pressure is divided by S as well
-(``momentum.gather_pair_fields``), so the force stays the gradient of this depth's energy. Where h would exceed ``h_cap_i`` (a drying front, MODEL.md
-section 8), or fall below ``h_floor_i`` (a thin film overrun by deep water: in 1D
-h = h0 rho0 / rho would shrink 1000-fold under a bore over a 1 mm film, and the time step
-with it), h is held at that bound, rho is the plain sum at that h and beta = 1 (h no
-longer depends on rho, so the grad-h correction vanishes).
+(``momentum.gather_pair_fields``), so the force stays the gradient of this depth's energy.
+Where h would exceed ``h_cap_i`` (a drying front, MODEL.md section 8), or fall below
+``h_floor_i`` (a thin film overrun by deep water: in 1D h = h0 rho0 / rho would shrink
+1000-fold under a bore over a 1 mm film, and the time step with it), h is held at that
+bound, rho is the plain sum at that h and beta = 1 (h no longer depends on rho, so the
+grad-h correction vanishes).
 """
 from numba import njit, prange
 

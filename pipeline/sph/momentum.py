@@ -10,7 +10,8 @@ With p = rho_w g d^2 / 2 the pressure term collapses to
     Pi_ij = - c_ij (v_ij . x_ij) / (rho_ij sqrt(|x_ij|^2 + eta^2))   if v_ij . x_ij < 0, else 0
     c_ij = (sqrt(g d_i) + sqrt(g d_j))/2,  rho_ij = (rho_i + rho_j)/2,  eta = 0.01 dx0
 
-Wbar_ij is the mean of the kernels at h_i and h_j. Bed slope and friction are separate terms.
+Wbar_ij is the mean of the kernels at h_i and h_j; the pressure sum is divided by the lattice
+sum S as the density is (``gather_pair_fields``). Bed slope and friction are separate terms.
 ``dissipation`` selects Pi_ij: ``NO_DISSIPATION``, ``VISCOSITY`` (the above) or ``RIEMANN``
 (``riemann.riemann_pi`` of the limited midpoint jump, in compression).
 """
