@@ -38,13 +38,13 @@ def trade_table(sweep_heads) -> pd.DataFrame:
     over the records of every sweep of a case that varies dx (all its resolutions
     together; a sweep at one dx, such as the CFL sweep, is not a resolution curve)."""
     from .peers import case_trade
+    from .targets import curve_label
 
     parts = []
     for (scenario, case, hf, cfl), cdf in case_curves(sweep_heads).items():
         tab = case_trade(cdf)
         if not tab.empty:
-            if np.isfinite(hf) and np.isfinite(cfl):
-                tab["sph_case"] = tab["sph_case"] + f" (h = {hf:g} dx, CFL {cfl:g})"
+            tab["sph_case"] = curve_label(cdf, hf, cfl)
             parts.append(tab)
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
 

@@ -31,48 +31,53 @@ def _entry(case_letter):
     return next((e for e in _case_entries() if e["case"] == case_letter), None)
 
 
-def _at_level(ours, col, level):
-    """``col`` of our envelope interpolated log-log in the error at ``level`` (the runs
-    that bracket it), or NaN."""
-    e, w, _ = envelope(ours["err"], ours["wall_s"])
-    pts = ours.set_index("wall_s")
-    if e.size < 2 or not (e[-1] <= level < e[0]):
-        return math.nan
-    k = int(np.argmax(e <= level))
-    v0, v1 = float(pts.loc[w[k - 1], col]), float(pts.loc[w[k], col])
-    if not (v0 > 0 and v1 > 0):
-        return math.nan
-    f = (math.log(level) - math.log(e[k - 1])) / (math.log(e[k]) - math.log(e[k - 1]))
-    return math.exp(math.log(v0) + f * (math.log(v1) - math.log(v0)))
-
-
-def _peer_at_level(rows, level, quantity):
-    """cells, steps and wall of the peer scheme's rows interpolated at ``level``."""
-    g = rows.sort_values("wall_s")
-    e, w, n = envelope(g[quantity], g["wall_s"], g["n_cells"])
+def at_level(error, wall, values: dict, level) -> dict:
+    """Each of ``values`` ({name: per-point column}) interpolated log-log in the error at
+    ``level`` between the two points of the lower envelope of (``wall``, ``error``) that
+    bracket it, as ``trade.time_to_reach`` reads the time (``"wall"`` is included); {}
+    where the envelope does not cross the level, NaN for a column not positive there."""
+    e, w, idx = envelope(error, wall, np.arange(len(np.asarray(error))))
     if e.size < 2 or not (e[-1] <= level < e[0]):
         return {}
     k = int(np.argmax(e <= level))
     f = (math.log(level) - math.log(e[k - 1])) / (math.log(e[k]) - math.log(e[k - 1]))
-    lerp = lambda a, b: math.exp(math.log(a) + f * (math.log(b) - math.log(a)))  # noqa: E731
-    steps = g.set_index("wall_s")["n_steps"] if "n_steps" in g else None
-    out = {"cells": lerp(n[k - 1], n[k]), "wall": lerp(w[k - 1], w[k])}
-    if steps is not None and steps.loc[w[k - 1]] > 0 and steps.loc[w[k]] > 0:
-        out["steps"] = lerp(float(steps.loc[w[k - 1]]), float(steps.loc[w[k]]))
+    out = {}
+    for name, col in {"wall": wall, **values}.items():
+        col = np.asarray(col, float)
+        a, b = col[int(idx[k - 1])], col[int(idx[k])]
+        out[name] = (math.exp(math.log(a) + f * (math.log(b) - math.log(a)))
+                     if a > 0 and b > 0 else math.nan)
     return out
+
+
+def curve_label(cdf: pd.DataFrame, h_factor, cfl) -> str:
+    """A resolution curve's name: the case and the numerics it holds fixed."""
+    from .peers import rec_name
+
+    return rec_name(cdf) + (f" (h = {h_factor:g} dx, CFL {cfl:g})"
+                            if np.isfinite(h_factor) and np.isfinite(cfl) else "")
+
+
+def _target(cdf):
+    """``(trade_match, target table)`` of a curve, or ``(None, None)`` without a target
+    (or with diffusion, whose cost is not the peers' scene, Du = 0)."""
+    from .peers import trade_match
+
+    m = trade_match(cdf)
+    tgt = (_entry(m["case"]) or {}).get("target") if m else None
+    if not tgt or ("Du" in cdf and (cdf["Du"].fillna(0.0) > 0).any()):
+        return None, None
+    return m, tgt
 
 
 def curve_target_rows(cdf: pd.DataFrame, label: str) -> list[dict]:
     """The target rows of one SPH resolution curve (``cdf``: one case's records at fixed
     numerics), or [] where its peer entry names no target."""
-    from .peers import _peer_name, trade_match
+    from .peers import _peer_name
 
-    m = trade_match(cdf)
-    tgt = (_entry(m["case"]) or {}).get("target") if m else None
-    if not tgt:
+    m, tgt = _target(cdf)
+    if tgt is None:
         return []
-    if "Du" in cdf and (cdf["Du"].fillna(0.0) > 0).any():
-        return []                    # diffusion's cost: not the peers' scene (Du = 0)
     ours = cdf[np.isclose(cdf["t"].astype(float), m["t"])].drop_duplicates("key")
     ours = ours.assign(err=ours[m["ours"]].astype(float), wall_s=ours["wall_s"].astype(float))
     peers = m["peers"]
@@ -100,9 +105,15 @@ def curve_target_rows(cdf: pd.DataFrame, label: str) -> list[dict]:
                        "interpolated" and reach.time <= row["within"] * row["peer_s"] else None))
         if ok:
             prow = peers[peers.apply(_peer_name, axis=1) == row["peer"]]
-            fv = _peer_at_level(prow, level, m["quantity"])
-            row.update(sph_particles=_at_level(ours, "n_particles", level),
-                       sph_steps=_at_level(ours, "steps_to_output", level),
+            fv = at_level(prow[m["quantity"]], prow["wall_s"],
+                          {"cells": prow["n_cells"],
+                           "steps": prow["n_steps"] if "n_steps" in prow else
+                           np.full(len(prow), np.nan)}, level)
+            sph = at_level(ours["err"], ours["wall_s"],
+                           {"particles": ours["n_particles"],
+                            "steps": ours["steps_to_output"]}, level)
+            row.update(sph_particles=sph.get("particles", math.nan),
+                       sph_steps=sph.get("steps", math.nan),
                        peer_cells=fv.get("cells", math.nan),
                        peer_steps=fv.get("steps", math.nan))
         rows.append(row)
@@ -125,13 +136,9 @@ def _why(r) -> str:
 def target_lines(curves: dict, budgets=None) -> list[str]:
     """SUMMARY.md lines: one per curve and level with a target; ``curves`` as
     :func:`pipeline.report.summary.case_curves`, ``budgets`` {case label: line}."""
-    from .peers import rec_name
-
     rows = []
     for (scenario, case, hf, cfl), cdf in curves.items():
-        label = rec_name(cdf) + (f" (h = {hf:g} dx, CFL {cfl:g})"
-                                 if np.isfinite(hf) and np.isfinite(cfl) else "")
-        rows += curve_target_rows(cdf, label)
+        rows += curve_target_rows(cdf, curve_label(cdf, hf, cfl))
     if not rows:
         return []
     lines = ["## Speed-accuracy targets (issue 10)", "",
@@ -169,15 +176,11 @@ def budget_lines(curves: dict) -> dict:
     """{curve label: line} for the curves of a Stoker case with a target: where the error
     of the run nearest the target's first level sits (``compare.budget``)."""
     from ..compare.budget import stoker_budget
-    from .peers import rec_name, trade_match
 
     out = {}
     for (scenario, case, hf, cfl), cdf in curves.items():
-        m = trade_match(cdf)
-        tgt = (_entry(m["case"]) or {}).get("target") if m else None
-        if not tgt or cdf["exact"].iloc[0] != "stoker" or "run_dir" not in cdf:
-            continue
-        if "Du" in cdf and (cdf["Du"].fillna(0.0) > 0).any():
+        m, tgt = _target(cdf)
+        if tgt is None or cdf["exact"].iloc[0] != "stoker" or "run_dir" not in cdf:
             continue
         level = float(tgt.get("levels", [tgt.get("level")])[0])
         ours = cdf[np.isclose(cdf["t"].astype(float), m["t"])]
@@ -189,8 +192,7 @@ def budget_lines(curves: dict) -> dict:
         b = stoker_budget(r["run_dir"], m["t"])
         if b is None:
             continue
-        label = rec_name(cdf) + (f" (h = {hf:g} dx, CFL {cfl:g})"
-                                 if np.isfinite(hf) and np.isfinite(cfl) else "")
+        label = curve_label(cdf, hf, cfl)
         shares = ", ".join(f"{k} {fmt(100 * b[k], '.0f')} %" for k in
                            ("rarefaction head", "rarefaction tail", "contact", "shock",
                             "elsewhere"))
