@@ -54,6 +54,14 @@ def test_a_curve_ten_times_better_meets_what_the_slow_one_misses():
     assert "not met" in text and "particles against" in text
 
 
+def test_below_the_level_at_the_cheapest_run_is_a_bound():
+    low = _curve(scale=0.1)          # 4.5e-5 .. 9e-5: every run already below 2e-4
+    r = curve_target_rows(low, "low")[0]
+    assert r["sph_status"] == "at_cheapest" and r["ratio_bound"] == "<="
+    assert r["ratio"] == pytest.approx(0.1 / _mc_time(2e-4), rel=1e-12)
+    assert r["met"] is True and "sph_particles" not in r
+
+
 def test_no_target_no_rows():
     c = _curve()
     c["exact"] = "thacker"           # no peer entry for it

@@ -19,7 +19,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..compare.trade import best_peer, envelope, peer_reaches, time_to_reach
+from ..compare.trade import best_peer, envelope, peer_reaches, ratio, time_to_reach
 from .layout import fmt
 
 
@@ -98,12 +98,11 @@ def curve_target_rows(cdf: pd.DataFrame, label: str) -> list[dict]:
                "sph_best_error": reach.best_error,
                "peer_s": math.nan if peer is None else float(peer["time"]),
                "peer_status": "no_points" if peer is None else peer["status"]}
-        ok = reach.status == "interpolated" and row["peer_status"] == "interpolated"
-        row["ratio"] = reach.time / row["peer_s"] if ok else math.nan
-        row["met"] = (bool(row["ratio"] <= row["within"]) if ok else
-                      (True if reach.status == "at_cheapest" and row["peer_status"] ==
-                       "interpolated" and reach.time <= row["within"] * row["peer_s"] else None))
-        if ok:
+        r, bound = ratio(reach, peer)          # "=", "<=" (ours a bound), ">=", "?"
+        row["ratio"], row["ratio_bound"] = r, bound
+        row["met"] = (bool(r <= row["within"]) if bound in ("=", "<=") and r <= row["within"]
+                      else False if bound in ("=", ">=") else None)
+        if bound == "=":
             prow = peers[peers.apply(_peer_name, axis=1) == row["peer"]]
             fv = at_level(prow[m["quantity"]], prow["wall_s"],
                           {"cells": prow["n_cells"],
@@ -153,19 +152,21 @@ def target_lines(curves: dict, budgets=None) -> list[str]:
         for r in recs:
             if np.isfinite(r["ratio"]):
                 verdict = ("met" if r["met"] else
-                           f"not met: {fmt(r['ratio'] / r['within'], '.2g')}x the bound")
+                           f"not met: {fmt(r['ratio'] / r['within'], '.2g')}x the bound"
+                           if r["met"] is False else "undecided (both times bounds)")
+                mark = "" if r["ratio_bound"] == "=" else r["ratio_bound"] + " "
                 lines.append(f"  - {r['case']} at {fmt(r['level'], 'g')}: SPH "
                              f"{fmt(r['sph_s'], '.3g')} s, {r['peer']} "
-                             f"{fmt(r['peer_s'], '.3g')} s, ratio {fmt(r['ratio'], '.3g')} "
-                             f"(bound {fmt(r['within'], 'g')}): {verdict}." + _why(r))
+                             f"{fmt(r['peer_s'], '.3g')} s, ratio {mark}"
+                             f"{fmt(r['ratio'], '.3g')} (bound {fmt(r['within'], 'g')}): "
+                             f"{verdict}." + _why(r))
             else:
                 lines.append(f"  - {r['case']} at {fmt(r['level'], 'g')}: SPH "
                              f"{r['sph_status'].replace('_', ' ')} "
                              f"({fmt(r['sph_s'], '.3g')} s; best error "
                              f"{fmt(r['sph_best_error'], '.3g')}), {r['peer']} "
                              f"{r['peer_status'].replace('_', ' ')} "
-                             f"({fmt(r['peer_s'], '.3g')} s): "
-                             + ("met (a bound)." if r["met"] else "no ratio at this level."))
+                             f"({fmt(r['peer_s'], '.3g')} s): no ratio at this level.")
         for case in dict.fromkeys(r["case"] for r in recs):
             if budgets and case in budgets:
                 lines.append(f"  - {case}: {budgets[case]}")
